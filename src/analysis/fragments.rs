@@ -1,0 +1,88 @@
+//! Fragments: connected sets of intact nodes on the grid (METHOD.md §4).
+
+use crate::components::Lattice;
+
+/// The fragments of a body at one damage threshold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fragments {
+    /// Fragment of each node (`-1` for crack nodes, damage ≥ threshold). Fragments are numbered
+    /// in the order of their lowest node index.
+    pub label: Vec<i32>,
+    /// Nodes in each fragment.
+    pub sizes: Vec<usize>,
+    /// Nodes of the body.
+    pub node_count: usize,
+}
+
+impl Fragments {
+    /// Number of fragments.
+    pub fn count(&self) -> usize {
+        self.sizes.len()
+    }
+    /// Each fragment's area over the particle's (node counts, since every node has area `dx²`).
+    pub fn area_ratios(&self) -> Vec<f64> {
+        self.sizes.iter().map(|&s| s as f64 / self.node_count as f64).collect()
+    }
+    /// Mean fragment area over the particle area (0 with no fragment).
+    pub fn mean_area_ratio(&self) -> f64 {
+        if self.sizes.is_empty() { 0.0 } else { self.sizes.iter().sum::<usize>() as f64 / self.sizes.len() as f64 / self.node_count as f64 }
+    }
+}
+
+/// Flood fill of the nodes with damage below `threshold`, with 4-connectivity (edge neighbours on
+/// the grid: a crack one node wide and diagonal still separates two fragments). Every connected
+/// set counts, single nodes included.
+pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragments {
+    let n = damage.len();
+    let mut label = vec![-1i32; n];
+    let mut sizes = Vec::new();
+    let mut stack = Vec::new();
+    for seed in 0..n {
+        if label[seed] != -1 || damage[seed] >= threshold {
+            continue;
+        }
+        let id = sizes.len() as i32;
+        label[seed] = id;
+        stack.push(seed as u32);
+        let mut size = 0;
+        while let Some(u) = stack.pop() {
+            size += 1;
+            let [i, j] = lattice.cell[u as usize];
+            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                if let Some(v) = lattice.node_at(i + di, j + dj) {
+                    let v = v as usize;
+                    if label[v] == -1 && damage[v] < threshold {
+                        label[v] = id;
+                        stack.push(v as u32);
+                    }
+                }
+            }
+        }
+        sizes.push(size);
+    }
+    Fragments { label, sizes, node_count: n }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::discretize::lattice_from_cells;
+
+    #[test]
+    fn a_damaged_column_splits_a_square_in_two() {
+        let cells: Vec<[i32; 2]> = (0..5).flat_map(|j| (0..5).map(move |i| [i, j])).collect();
+        let lattice = lattice_from_cells(cells.clone(), 1.0);
+        let damage: Vec<f64> = cells.iter().map(|c| if c[0] == 2 { 0.5 } else { 0.1 }).collect();
+        let f = flood_fill(&lattice, &damage, 0.3);
+        assert_eq!(f.sizes, vec![10, 10]);
+        assert!((f.mean_area_ratio() - 0.4).abs() < 1e-12);
+        // Raising the threshold above every damage heals the crack: one fragment.
+        assert_eq!(flood_fill(&lattice, &damage, 0.6).count(), 1);
+    }
+
+    #[test]
+    fn diagonal_contact_does_not_connect() {
+        let lattice = lattice_from_cells(vec![[0, 0], [1, 1]], 1.0);
+        assert_eq!(flood_fill(&lattice, &[0.0, 0.0], 0.3).count(), 2);
+    }
+}

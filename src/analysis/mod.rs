@@ -1,0 +1,92 @@
+//! Analyses of a finished (or paused) test: pure functions on the state, plus [`results`], which
+//! gathers what a run reports.
+
+mod fragments;
+mod stress;
+
+pub use fragments::{Fragments, flood_fill};
+pub use stress::virial_stress;
+
+
+use crate::components::{Defect, Lattice, Particle};
+use crate::resources::{EndReason, FailureStats, Recorder, Status};
+use crate::sim::Sim;
+
+/// What one test reports: its figures and the final fields.
+#[derive(Debug, Clone)]
+pub struct TestResults {
+    /// Nodes.
+    pub node_count: usize,
+    /// Bonds, each counted once.
+    pub bond_count: usize,
+    /// Steps run.
+    pub steps: u64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Peak force on the measured plate (N per m of thickness).
+    pub peak_force: f64,
+    /// Plate travel at the peak (m).
+    pub peak_displacement: f64,
+    /// Tensile strength `σ_t = 2F/(πD)` (Pa, unit thickness).
+    pub tensile_strength: f64,
+    /// Bonds broken.
+    pub broken_bonds: u64,
+    /// Defects drawn (in the circumscribing square, for random populations).
+    pub defects_total: usize,
+    /// Defects with some part inside the particle.
+    pub defects_in_disk: usize,
+    /// Fragments at the scene's damage threshold.
+    pub fragments: Fragments,
+    /// Damage per node, in `[0, 1]`.
+    pub damage: Vec<f64>,
+    /// Virial stress per node `[σxx, σyy, σxy]` (Pa).
+    pub stress: Vec<[f64; 3]>,
+    /// Why the test ended (`None` if it has not).
+    pub end_reason: Option<EndReason>,
+    /// Details of a numerical failure.
+    pub failure: Option<String>,
+}
+
+impl TestResults {
+    /// Mean fragment area over the particle area (0 if there is no fragment).
+    pub fn mean_fragment_area_ratio(&self) -> f64 {
+        self.fragments.mean_area_ratio()
+    }
+}
+
+/// Gathers the results of `sim` in its current state.
+pub fn results(sim: &Sim) -> TestResults {
+    let world = &sim.world;
+    let (nodes, bonds) = sim.body();
+    let recorder = world.resource::<Recorder>();
+    let status = world.resource::<Status>();
+    let damage = bonds.damage();
+    let mut world_q = world.try_query::<(&Lattice, &Particle)>().expect("registered at spawn");
+    let (lattice, particle) = world_q.iter(world).next().expect("one body");
+    let fragments = flood_fill(lattice, &damage, sim.scene().output.damage_threshold);
+    let (mut total, mut inside) = (0, 0);
+    if let Some(mut q) = world.try_query::<&Defect>() {
+        for d in q.iter(world) {
+            total += 1;
+            inside += usize::from(d.inside);
+        }
+    }
+    let clock = sim.clock();
+    TestResults {
+        node_count: nodes.len(),
+        bond_count: bonds.bond_count(),
+        steps: clock.step,
+        dt: clock.dt,
+        peak_force: recorder.peak_force,
+        peak_displacement: recorder.peak_displacement,
+        tensile_strength: 2.0 * recorder.peak_force / (std::f64::consts::PI * particle.diameter),
+        broken_bonds: world.resource::<FailureStats>().broken_total,
+        defects_total: total,
+        defects_in_disk: inside,
+        fragments,
+        damage,
+        stress: virial_stress(&nodes.pos, bonds, particle.spacing * particle.spacing),
+        end_reason: status.ended,
+        failure: status.failure.clone(),
+    }
+}

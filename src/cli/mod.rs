@@ -1,0 +1,77 @@
+//! Command line: `perigrain run | check`. The only place that uses `anyhow`; library errors
+//! become one message and exit status 2 (bad input) or 1 (a run that failed).
+
+mod check;
+mod run;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::scene::{Scene, SceneError};
+
+/// The built-in default scene: the reference Brazilian test (D/D0 = 1, 256 nodes per diameter).
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/brazilian.ron");
+
+/// perigrain: bond-based peridynamics for the fracture of brittle particles.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one test (default: the reference Brazilian test on one defective disk).
+    Run(run::RunArgs),
+    /// Validate a scene and print what it implies, without running it.
+    Check {
+        /// Scene file (RON).
+        scene: PathBuf,
+    },
+}
+
+/// Exit status of bad input (scene errors, bad arguments).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit status of a run that failed (numerical blow-up, I/O).
+pub const EXIT_FAILED: i32 = 1;
+
+/// Loads `path`, or the built-in default scene when `None`.
+///
+/// # Errors
+/// The scene's error.
+pub fn load_scene(path: Option<&std::path::Path>) -> Result<Scene, SceneError> {
+    match path {
+        Some(p) => crate::scene::load(p),
+        None => crate::scene::from_str(DEFAULT_SCENE).map_err(|e| e.with_path("<built-in scenes/brazilian.ron>".into())),
+    }
+}
+
+/// Runs the command line; returns the exit status.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+        }
+    };
+    let command = cli.command.unwrap_or(Command::Run(run::RunArgs::default()));
+    let result = match command {
+        Command::Run(args) => run::run(&args),
+        Command::Check { scene } => check::check(&scene),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if e.downcast_ref::<SceneError>().is_some() { EXIT_BAD_INPUT } else { EXIT_FAILED }
+        }
+    }
+}
+
+/// A rayon pool of `threads` threads (0: one per core).
+pub(crate) fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    Ok(rayon::ThreadPoolBuilder::new().num_threads(threads).build()?)
+}

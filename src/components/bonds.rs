@@ -1,0 +1,54 @@
+//! Bonds of a body, stored from both ends.
+
+use bevy_ecs::prelude::Component;
+
+use crate::math::Real;
+
+/// Half-bonds in CSR form: node `i` owns `offsets[i]..offsets[i + 1]`, and every bond appears once
+/// from each end, so the force loop writes only to its own node (no atomics, any thread count gives
+/// the same bits). Rows are sorted by neighbour index.
+#[derive(Component, Debug, Clone, Default)]
+pub struct Bonds {
+    /// Row starts, `len = nodes + 1`.
+    pub offsets: Vec<u32>,
+    /// Node `j` of each half-bond.
+    pub neighbor: Vec<u32>,
+    /// Reference length `|ξ|` (m).
+    pub rest_len: Vec<Real>,
+    /// Stiffness `k = c·dx⁴·(E_d/E)` (N per unit stretch); defects lower it.
+    pub stiffness: Vec<Real>,
+    /// Whether the bond still holds. Broken bonds never heal.
+    pub intact: Vec<bool>,
+    /// Largest stretch of each node's intact bonds in the last force pass (what failure scans).
+    pub max_stretch: Vec<Real>,
+    /// Broken bonds per node (the damage numerator).
+    pub broken: Vec<u32>,
+}
+
+impl Bonds {
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+    /// Number of bonds, each counted once.
+    pub fn bond_count(&self) -> usize {
+        self.neighbor.len() / 2
+    }
+    /// The half-bond range of node `i`.
+    pub fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i] as usize..self.offsets[i + 1] as usize
+    }
+    /// Initial bond count of node `i`.
+    pub fn initial(&self, i: usize) -> u32 {
+        self.offsets[i + 1] - self.offsets[i]
+    }
+    /// Damage of each node: broken bonds / initial bonds, in `[0, 1]` (0 for a node without bonds).
+    pub fn damage(&self) -> Vec<Real> {
+        (0..self.node_count())
+            .map(|i| {
+                let n = self.initial(i);
+                if n == 0 { 0.0 } else { f64::from(self.broken[i]) / f64::from(n) }
+            })
+            .collect()
+    }
+}

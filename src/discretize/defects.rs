@@ -1,0 +1,137 @@
+//! Defects: drawing the random population (METHOD.md §2) and lowering the modulus of the bonds
+//! that cross each segment.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Poisson};
+
+use crate::components::{Bonds, Lattice, Nodes};
+use crate::math::Vector;
+use crate::scene::{DefectSpec, Defects, Normal};
+
+/// A defect segment before it is attached to a body: ends (m) and `E_d/E`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// One end (m).
+    pub a: Vector,
+    /// The other end (m).
+    pub b: Vector,
+    /// `E_d / E`.
+    pub modulus_ratio: f64,
+}
+
+/// Draws a positive value from `n` (redrawing non-positive ones).
+fn positive_normal(rng: &mut ChaCha8Rng, n: &Normal) -> f64 {
+    if n.std == 0.0 {
+        return n.mean;
+    }
+    let d = rand_distr::Normal::new(n.mean, n.std).expect("std checked finite and ≥ 0");
+    loop {
+        let v = d.sample(rng);
+        if v > 0.0 {
+            return v;
+        }
+    }
+}
+
+/// The defects of a disk of diameter `diameter` centred on the origin. For [`Defects::Random`]
+/// the draws, in order, are: the Poisson count in the circumscribing square, then per defect its
+/// centre (x, y uniform in the square), orientation (uniform in `[0, π)`), length and modulus ratio.
+/// All come from one ChaCha8 stream seeded with `seed`, so a sample is portable.
+pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segment> {
+    match defects {
+        Defects::None => Vec::new(),
+        Defects::List(list) => list
+            .iter()
+            .map(|&DefectSpec { a, b, modulus_ratio }| Segment { a: Vector::from(a), b: Vector::from(b), modulus_ratio })
+            .collect(),
+        Defects::Random { d_over_d0, count_at_d0, length_over_d0, modulus_ratio } => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mean = count_at_d0 * d_over_d0 * d_over_d0;
+            let count = if mean > 0.0 {
+                Poisson::new(mean).expect("mean checked finite and > 0").sample(&mut rng) as usize
+            } else {
+                0
+            };
+            let r = diameter / 2.0;
+            (0..count)
+                .map(|_| {
+                    let centre = Vector::new(rng.random_range(-r..r), rng.random_range(-r..r));
+                    let angle: f64 = rng.random_range(0.0..std::f64::consts::PI);
+                    let len = positive_normal(&mut rng, length_over_d0) / d_over_d0 * diameter;
+                    let ratio = positive_normal(&mut rng, modulus_ratio);
+                    let half = 0.5 * len * Vector::new(angle.cos(), angle.sin());
+                    Segment { a: centre - half, b: centre + half, modulus_ratio: ratio }
+                })
+                .collect()
+        }
+    }
+}
+
+fn orient(a: Vector, b: Vector, p: Vector) -> f64 {
+    (b - a).perp_dot(p - a)
+}
+
+/// Whether segments `p–q` and `a–b` cross (each one's ends strictly on both sides of the other's
+/// line). Touching and collinear cases do not count; with nodes on a grid and defects drawn from
+/// continuous distributions they have probability zero.
+pub fn segments_cross(p: Vector, q: Vector, a: Vector, b: Vector) -> bool {
+    let d1 = orient(a, b, p);
+    let d2 = orient(a, b, q);
+    let d3 = orient(p, q, a);
+    let d4 = orient(p, q, b);
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Whether any part of segment `a–b` lies in the disk of radius `r` centred on the origin.
+pub fn segment_meets_disk(a: Vector, b: Vector, r: f64) -> bool {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 { (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (a + t * ab).length_squared() <= r * r
+}
+
+/// Scales the stiffness of every bond crossing a segment by its modulus ratio. A bond crossing
+/// several defects takes the smallest ratio (the weakest defect governs, not the product).
+/// Returns, per segment, the number of bonds it crosses. Only bonds near each segment are
+/// tested (the nodes of its bounding box grown by the horizon), so the cost grows with the total
+/// defect length, not with defects × bonds.
+pub fn apply_defects(
+    segments: &[Segment],
+    nodes: &Nodes,
+    lattice: &Lattice,
+    horizon: f64,
+    bonds: &mut Bonds,
+    base_stiffness: f64,
+) -> Vec<u32> {
+    let n = bonds.neighbor.len();
+    let mut ratio = vec![1.0f64; n];
+    let dx = lattice.spacing;
+    let mut crossed = Vec::with_capacity(segments.len());
+    for s in segments {
+        let lo = s.a.min(s.b) - Vector::splat(horizon);
+        let hi = s.a.max(s.b) + Vector::splat(horizon);
+        let (i0, i1) = ((lo.x / dx).floor() as i32, (hi.x / dx).ceil() as i32);
+        let (j0, j1) = ((lo.y / dx).floor() as i32, (hi.y / dx).ceil() as i32);
+        let mut count = 0;
+        for j in j0.max(lattice.min[1])..=j1.min(lattice.min[1] + lattice.size[1] as i32 - 1) {
+            for i in i0.max(lattice.min[0])..=i1.min(lattice.min[0] + lattice.size[0] as i32 - 1) {
+                let Some(u) = lattice.node_at(i, j) else { continue };
+                let u = u as usize;
+                for b in bonds.row(u) {
+                    let v = bonds.neighbor[b] as usize;
+                    if segments_cross(nodes.ref_pos[u], nodes.ref_pos[v], s.a, s.b) {
+                        ratio[b] = ratio[b].min(s.modulus_ratio);
+                        if u < v {
+                            count += 1;
+                        }
+                    }
+                }
+            }
+        }
+        crossed.push(count);
+    }
+    for (k, r) in bonds.stiffness.iter_mut().zip(&ratio) {
+        *k = base_stiffness * r;
+    }
+    crossed
+}

@@ -1,0 +1,10 @@
+//! Sample building, run once before stepping: the grid of nodes, the bonds within the horizon,
+//! and the defects applied to the bonds they cross.
+
+mod defects;
+mod lattice;
+mod neighbours;
+
+pub use defects::{Segment, apply_defects, sample_defects, segment_meets_disk, segments_cross};
+pub use lattice::{disk_lattice, lattice_from_cells};
+pub use neighbours::build_bonds;

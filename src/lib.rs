@@ -1,0 +1,28 @@
+//! perigrain: bond-based (PMB) peridynamics on `bevy_ecs` for the fracture of brittle particles.
+//!
+//! A scene file ([`scene::Scene`]) becomes a [`sim::Sim`]: a `bevy_ecs` world holding one entity per
+//! body (its nodes and bonds as structure-of-arrays components), one per plate and one per defect,
+//! and a `Step` schedule whose systems run in the explicit order of [`sim::StepSystems`].
+//! See `docs/ARCHITECTURE.md` for the map.
+
+pub mod analysis;
+pub mod cli;
+pub mod components;
+pub mod discretize;
+pub mod loading;
+pub mod math;
+pub mod output;
+pub mod resources;
+pub mod scene;
+pub mod sim;
+pub mod systems;
+
+/// The names most users of the library need.
+pub mod prelude {
+    pub use crate::analysis::TestResults;
+    pub use crate::components::{Bonds, Lattice, Material, Nodes, Plate, PlateForce};
+    pub use crate::math::{Real, Vector};
+    pub use crate::resources::{Clock, EndReason, Recorder, Status};
+    pub use crate::scene::{Scene, SceneError};
+    pub use crate::sim::{Sim, SimError, StepSystems};
+}

@@ -1,0 +1,73 @@
+//! `damage.png` and `fragments.png`: one square of pixels per node of the grid.
+
+use std::path::Path;
+
+use image::{Rgb, RgbImage};
+
+use crate::analysis::Fragments;
+use crate::components::Lattice;
+
+/// Pixels per node: at least 512 pixels across the image.
+fn scale(lattice: &Lattice) -> u32 {
+    (512 / lattice.size[0].max(lattice.size[1]).max(1)).max(1) as u32
+}
+
+fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
+    let s = scale(lattice);
+    let (w, h) = (lattice.size[0] as u32 * s, lattice.size[1] as u32 * s);
+    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    for (n, c) in lattice.cell.iter().enumerate() {
+        let px = (c[0] - lattice.min[0]) as u32 * s;
+        // Image rows run downwards, grid rows upwards.
+        let py = (lattice.size[1] as u32 - 1 - (c[1] - lattice.min[1]) as u32) * s;
+        let rgb = colour(n);
+        for dy in 0..s {
+            for dx in 0..s {
+                img.put_pixel(px + dx, py + dy, rgb);
+            }
+        }
+    }
+    img
+}
+
+fn save(img: &RgbImage, path: &Path) -> std::io::Result<()> {
+    super::write_atomic(path, |w| {
+        let mut buf = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png).map_err(std::io::Error::other)?;
+        w.write_all(&buf)
+    })
+}
+
+/// The damage field, 0 (dark) to 1 (bright), colour map *inferno*.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_damage_png(path: &Path, lattice: &Lattice, damage: &[f64]) -> std::io::Result<()> {
+    let img = paint(lattice, |n| {
+        let c = colorous::INFERNO.eval_continuous(damage[n].clamp(0.0, 1.0));
+        Rgb([c.r, c.g, c.b])
+    });
+    save(&img, path)
+}
+
+/// Fragments in categorical colours, crack nodes (damage ≥ T) black.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_fragments_png(path: &Path, lattice: &Lattice, fragments: &Fragments) -> std::io::Result<()> {
+    // Largest fragments get the first colours, so the main pieces are always distinct.
+    let mut order: Vec<usize> = (0..fragments.count()).collect();
+    order.sort_by_key(|&k| std::cmp::Reverse(fragments.sizes[k]));
+    let mut rank = vec![0usize; fragments.count()];
+    for (r, &k) in order.iter().enumerate() {
+        rank[k] = r;
+    }
+    let img = paint(lattice, |n| match fragments.label[n] {
+        -1 => Rgb([0, 0, 0]),
+        k => {
+            let c = colorous::TABLEAU10[rank[k as usize] % 10];
+            Rgb([c.r, c.g, c.b])
+        }
+    });
+    save(&img, path)
+}

@@ -1,0 +1,113 @@
+//! `summary.json`: the figures of one test.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::analysis::TestResults;
+use crate::sim::Sim;
+
+/// The figures of one test, as written to `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// Seed.
+    pub seed: u64,
+    /// `"ok"`, or `"failed"` after a numerical failure.
+    pub status: String,
+    /// Details of a failure.
+    pub failure: Option<String>,
+    /// Nodes.
+    pub node_count: usize,
+    /// Bonds, each counted once.
+    pub bond_count: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Stability limit (s).
+    pub dt_critical: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Peak plate force (N per m of thickness).
+    pub peak_force: f64,
+    /// Plate travel at the peak (m).
+    pub peak_displacement: f64,
+    /// `σ_t = 2F/(πD)` (Pa).
+    pub tensile_strength: f64,
+    /// `E·s0` (Pa), the bond-level strength scale.
+    pub e_s0: f64,
+    /// Critical stretch.
+    pub critical_stretch: f64,
+    /// Fracture energy (J/m²).
+    pub fracture_energy: f64,
+    /// Fragments at the damage threshold.
+    pub fragment_count: usize,
+    /// Damage threshold of the flood fill.
+    pub damage_threshold: f64,
+    /// Mean fragment area over the particle area.
+    pub mean_fragment_area_ratio: f64,
+    /// Fragment areas over the particle area, largest first.
+    pub fragment_area_ratios: Vec<f64>,
+    /// Bonds broken.
+    pub broken_bonds: u64,
+    /// Defects drawn.
+    pub defects_total: usize,
+    /// Defects with some part in the particle.
+    pub defects_in_disk: usize,
+    /// Why the test ended.
+    pub end_reason: String,
+    /// Wall time of the stepping loop (s).
+    pub wall_seconds: f64,
+    /// Bonds × steps / wall time of the stepping loop, each bond counted once.
+    pub bond_updates_per_second: f64,
+    /// Threads of the run.
+    pub threads: usize,
+}
+
+impl Summary {
+    /// The summary of `sim`'s results, with the measured stepping wall time.
+    pub fn new(sim: &Sim, r: &TestResults, wall_seconds: f64, steps_timed: u64, threads: usize) -> Summary {
+        let d = sim.derived();
+        let mut ratios = r.fragments.area_ratios();
+        ratios.sort_by(|a, b| b.total_cmp(a));
+        Summary {
+            scene: sim.scene().name.clone(),
+            seed: sim.scene().seed,
+            status: if r.failure.is_some() { "failed".into() } else { "ok".into() },
+            failure: r.failure.clone(),
+            node_count: r.node_count,
+            bond_count: r.bond_count,
+            dt: r.dt,
+            dt_critical: d.dt_critical,
+            steps: r.steps,
+            peak_force: r.peak_force,
+            peak_displacement: r.peak_displacement,
+            tensile_strength: r.tensile_strength,
+            e_s0: sim.scene().material.youngs_modulus * d.critical_stretch,
+            critical_stretch: d.critical_stretch,
+            fracture_energy: d.fracture_energy,
+            fragment_count: r.fragments.count(),
+            damage_threshold: sim.scene().output.damage_threshold,
+            mean_fragment_area_ratio: r.mean_fragment_area_ratio(),
+            fragment_area_ratios: ratios,
+            broken_bonds: r.broken_bonds,
+            defects_total: r.defects_total,
+            defects_in_disk: r.defects_in_disk,
+            end_reason: r.end_reason.map_or("running", |e| e.as_str()).into(),
+            wall_seconds,
+            bond_updates_per_second: if wall_seconds > 0.0 { r.bond_count as f64 * steps_timed as f64 / wall_seconds } else { 0.0 },
+            threads,
+        }
+    }
+
+    /// Writes it as pretty JSON.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        super::write_atomic(path, |w| {
+            serde_json::to_writer_pretty(&mut *w, self)?;
+            writeln!(w)
+        })
+    }
+}

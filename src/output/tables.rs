@@ -1,0 +1,55 @@
+//! `force.csv` and `nodes.csv`.
+
+use std::path::Path;
+
+use crate::analysis::TestResults;
+use crate::components::Nodes;
+use crate::resources::ForceSample;
+
+fn csv_err(e: csv::Error) -> std::io::Error {
+    std::io::Error::other(e)
+}
+
+/// `step,time,displacement,force,reaction` rows (forces in N per m of thickness).
+///
+/// # Errors
+/// I/O errors.
+pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<()> {
+    super::write_atomic(path, |w| {
+        let mut c = csv::Writer::from_writer(w);
+        c.write_record(["step", "time", "displacement", "force", "reaction"]).map_err(csv_err)?;
+        for s in samples {
+            c.write_record(&[s.step.to_string(), s.time.to_string(), s.displacement.to_string(), s.force.to_string(), s.reaction.to_string()])
+                .map_err(csv_err)?;
+        }
+        c.flush()
+    })
+}
+
+/// One row per node: `x,y,ux,uy,damage,fragment,sxx,syy,sxy` (reference position, displacement,
+/// damage, fragment label or -1, virial stress).
+///
+/// # Errors
+/// I/O errors.
+pub fn write_nodes_csv(path: &Path, nodes: &Nodes, r: &TestResults) -> std::io::Result<()> {
+    super::write_atomic(path, |w| {
+        let mut c = csv::Writer::from_writer(w);
+        c.write_record(["x", "y", "ux", "uy", "damage", "fragment", "sxx", "syy", "sxy"]).map_err(csv_err)?;
+        for i in 0..nodes.len() {
+            let (x, u, s) = (nodes.ref_pos[i], nodes.pos[i] - nodes.ref_pos[i], r.stress[i]);
+            c.write_record(&[
+                x.x.to_string(),
+                x.y.to_string(),
+                u.x.to_string(),
+                u.y.to_string(),
+                r.damage[i].to_string(),
+                r.fragments.label[i].to_string(),
+                s[0].to_string(),
+                s[1].to_string(),
+                s[2].to_string(),
+            ])
+            .map_err(csv_err)?;
+        }
+        c.flush()
+    })
+}

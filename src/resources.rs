@@ -1,0 +1,118 @@
+//! ECS resources: the clock, damping, end-of-test condition and state, failure counters and the
+//! force–displacement recorder.
+
+use bevy_ecs::prelude::Resource;
+use serde::Serialize;
+
+use crate::math::Real;
+
+/// Simulation time.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct Clock {
+    /// Steps completed.
+    pub step: u64,
+    /// Time (s).
+    pub time: Real,
+    /// Time step (s).
+    pub dt: Real,
+}
+
+/// Global viscous damping coefficient `γ` (1/s): every node feels `−γ·m·v`.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct Damping {
+    /// `γ` (1/s).
+    pub gamma: Real,
+}
+
+/// The seed the scene's random draws came from.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct RunSeed(pub u64);
+
+/// When a test ends.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct EndCondition {
+    /// End when the force falls below this fraction of the peak, after the peak, once bonds broke.
+    pub force_below_peak_fraction: Option<Real>,
+    /// End when the measured plate has travelled this far (m).
+    pub max_plate_travel: Option<Real>,
+    /// Step cap.
+    pub max_steps: u64,
+}
+
+/// Why a test ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// The plate force fell below the set fraction of its peak.
+    ForceDrop,
+    /// The plate travelled the set distance.
+    PlateTravel,
+    /// The step cap was reached.
+    MaxSteps,
+    /// A non-finite value or runaway motion appeared.
+    NumericalFailure,
+}
+
+impl EndReason {
+    /// The snake-case name used in outputs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EndReason::ForceDrop => "force_drop",
+            EndReason::PlateTravel => "plate_travel",
+            EndReason::MaxSteps => "max_steps",
+            EndReason::NumericalFailure => "numerical_failure",
+        }
+    }
+}
+
+/// Whether the test has ended, and why.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct Status {
+    /// `Some` once an end condition was met.
+    pub ended: Option<EndReason>,
+    /// Details of a numerical failure (step, likely cause).
+    pub failure: Option<String>,
+}
+
+/// Bond failure counters.
+#[derive(Resource, Debug, Clone, Copy, Default)]
+pub struct FailureStats {
+    /// Bonds broken so far (each counted once).
+    pub broken_total: u64,
+    /// Bonds broken in the last step.
+    pub broken_last_step: u64,
+}
+
+/// One recorded sample of the loading history.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ForceSample {
+    /// Step.
+    pub step: u64,
+    /// Time (s).
+    pub time: Real,
+    /// Travel of the measured plate (m).
+    pub displacement: Real,
+    /// Normal force on the measured plate (N per m of thickness).
+    pub force: Real,
+    /// Normal force on the other plates (N per m of thickness).
+    pub reaction: Real,
+}
+
+/// The force–displacement history and its peak.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct Recorder {
+    /// Record every this many steps.
+    pub every: u64,
+    /// The samples.
+    pub samples: Vec<ForceSample>,
+    /// Largest measured force so far, over every step (not only the recorded ones).
+    pub peak_force: Real,
+    /// Plate travel at the peak (m).
+    pub peak_displacement: Real,
+    /// Step of the peak.
+    pub peak_step: u64,
+    /// Measured force at the last step.
+    pub last_force: Real,
+    /// Measured plate travel at the last step (m).
+    pub last_displacement: Real,
+}

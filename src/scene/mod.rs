@@ -1,0 +1,15 @@
+//! Scenes: the RON description of one test ([`Scene`]), how it is read and checked
+//! ([`load`], [`Scene::validate`]) and what it implies before anything runs ([`Derived`]).
+
+mod derived;
+mod error;
+mod load;
+mod spawn;
+mod types;
+mod validate;
+
+pub use derived::{Derived, POISSON_RATIO, stencil};
+pub use error::SceneError;
+pub use load::{from_str, load};
+pub use spawn::spawn;
+pub use types::*;

@@ -1,0 +1,302 @@
+//! The scene format. Every struct rejects unknown fields, so a typo is an error, not a silent
+//! default. Units are SI (m, kg, s, Pa, N; 2D bodies have unit thickness, so forces are N per m
+//! of thickness). Defaults are the ones written in each `default_*` function.
+
+use serde::{Deserialize, Serialize};
+
+/// The current scene format version.
+pub const SCENE_VERSION: u32 = 1;
+
+/// One test: a body, its material and defects, how it is loaded and when it ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Format version; must be [`SCENE_VERSION`].
+    pub version: u32,
+    /// Name used for the output folder (`out/<name>`).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Seed of every random draw (defect population). Same scene and seed, same bits.
+    #[serde(default)]
+    pub seed: u64,
+    /// The particle.
+    pub body: Body,
+    /// Its material.
+    pub material: MaterialSpec,
+    /// Its defects (microcracks).
+    #[serde(default)]
+    pub defects: Defects,
+    /// How it is loaded.
+    pub loading: Loading,
+    /// Penalty contact with friction between nodes and rigid plates.
+    #[serde(default)]
+    pub contact: ContactSpec,
+    /// Global viscous damping.
+    #[serde(default)]
+    pub damping: DampingSpec,
+    /// Time step.
+    #[serde(default)]
+    pub time_step: TimeStepSpec,
+    /// End-of-test condition.
+    #[serde(default)]
+    pub stop: StopSpec,
+    /// What is recorded and written.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_name() -> String {
+    "scene".into()
+}
+
+/// The particle's shape and discretization.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Body {
+    /// A disk centred on the origin, meshed by a square grid of spacing `diameter / nodes_per_diameter`
+    /// (nodes at integer multiples of the spacing, inside or on the circle).
+    Disk {
+        /// Diameter `D` (m).
+        diameter: f64,
+        /// `D / dx`; the reference study uses 256.
+        nodes_per_diameter: u32,
+        /// Horizon `h` in units of the grid spacing (default 3.015: 28 bonds per interior node).
+        #[serde(default = "default_horizon_factor")]
+        horizon_factor: f64,
+    },
+}
+
+fn default_horizon_factor() -> f64 {
+    3.015
+}
+
+impl Body {
+    /// The grid spacing `dx` (m).
+    pub fn spacing(&self) -> f64 {
+        match self {
+            Body::Disk { diameter, nodes_per_diameter, .. } => diameter / f64::from(*nodes_per_diameter),
+        }
+    }
+    /// The horizon factor `h / dx`.
+    pub fn horizon_factor(&self) -> f64 {
+        match self {
+            Body::Disk { horizon_factor, .. } => *horizon_factor,
+        }
+    }
+    /// A characteristic size (m): the disk's diameter.
+    pub fn size(&self) -> f64 {
+        match self {
+            Body::Disk { diameter, .. } => *diameter,
+        }
+    }
+}
+
+/// The bulk material (PMB, so Poisson's ratio is 1/3 in 2D).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Young's modulus `E` (Pa).
+    pub youngs_modulus: f64,
+    /// Density `ρ` (kg/m³).
+    pub density: f64,
+    /// Bond failure: from a fracture energy or a critical stretch.
+    pub fracture: Fracture,
+}
+
+/// How the critical stretch `s0` is set; `G = 9 E h s0² / (4π)` ties the two.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Fracture {
+    /// Fracture energy `G` (J/m²); `s0` is derived.
+    Energy(f64),
+    /// Critical stretch `s0` (dimensionless); `G` is derived.
+    CriticalStretch(f64),
+}
+
+/// A normally distributed quantity, truncated to positive values by redrawing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Normal {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation (≥ 0).
+    pub std: f64,
+}
+
+/// The defect population of the particle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum Defects {
+    /// A defect-free particle.
+    #[default]
+    None,
+    /// The reference study's random population (METHOD.md §2, §5), scaled with the particle size
+    /// `D/D0`: the count in the circumscribing square is Poisson with mean `count_at_d0·(D/D0)²`,
+    /// centres uniform in the square, orientations uniform, lengths `Normal` in units of `D0`
+    /// (so `ℓ/D = (ℓ/D0)/(D/D0)`), modulus ratios `E_d/E` `Normal`.
+    Random {
+        /// Particle size relative to the reference size, `D/D0`.
+        d_over_d0: f64,
+        /// Mean defect count in the circumscribing square at `D = D0` (reference: 100).
+        count_at_d0: f64,
+        /// Defect length in units of `D0` (reference: mean 0.035, std 0.005).
+        length_over_d0: Normal,
+        /// Defect modulus ratio `E_d/E` (reference: mean 0.2, std 0.005).
+        modulus_ratio: Normal,
+    },
+    /// Explicit segments, in metres.
+    List(Vec<DefectSpec>),
+}
+
+/// One straight defect segment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectSpec {
+    /// One end (m).
+    pub a: (f64, f64),
+    /// The other end (m).
+    pub b: (f64, f64),
+    /// `E_d/E` given to every bond that crosses it.
+    pub modulus_ratio: f64,
+}
+
+/// How the particle is loaded: one variant per loading plugin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Loading {
+    /// Diametral compression between two rigid horizontal plates: the bottom one fixed, the top
+    /// one moving down at `plate_speed`.
+    Brazilian {
+        /// Speed of the top plate (m/s).
+        plate_speed: f64,
+    },
+}
+
+/// Penalty contact with regularized Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Normal penalty stiffness per node in units of `E × thickness` (N/m per m); default 1, about
+    /// the stiffness a bulk node feels from its own bonds.
+    #[serde(default = "default_contact_stiffness")]
+    pub stiffness: f64,
+    /// Coulomb friction coefficient `μ` (default 0.5).
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Tangential viscosity as a fraction of the critical damping `2·sqrt(k_c·m)` of a node on its
+    /// contact spring (default 0.8): `f_t = −min(μ·f_n, η·2·sqrt(k_c·m)·|v_t|)·v_t/|v_t|`.
+    #[serde(default = "default_viscosity")]
+    pub viscosity: f64,
+}
+
+fn default_contact_stiffness() -> f64 {
+    1.0
+}
+fn default_friction() -> f64 {
+    0.5
+}
+fn default_viscosity() -> f64 {
+    0.8
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        Self { stiffness: default_contact_stiffness(), friction: default_friction(), viscosity: default_viscosity() }
+    }
+}
+
+/// Global viscous damping `f = −γ·m·v` with `γ = 2·ratio·ω0` and `ω0 = π·c/D`, the fundamental
+/// angular frequency of a free bar of the particle's size (`c = sqrt(E/ρ)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Fraction of critical damping for `ω0` (default 0.5; 0 turns damping off).
+    #[serde(default = "default_damping_ratio")]
+    pub ratio: f64,
+}
+
+fn default_damping_ratio() -> f64 {
+    0.5
+}
+
+impl Default for DampingSpec {
+    fn default() -> Self {
+        Self { ratio: default_damping_ratio() }
+    }
+}
+
+/// The time step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum TimeStepSpec {
+    /// `dt = safety × dt_crit`, with `dt_crit` the stability limit of the bonds and contact springs.
+    Auto {
+        /// Safety factor in `(0, 1]` (default 0.8).
+        safety: f64,
+    },
+    /// A fixed `dt` (s); refused if above the stability limit.
+    Fixed(f64),
+}
+
+impl Default for TimeStepSpec {
+    fn default() -> Self {
+        TimeStepSpec::Auto { safety: 0.8 }
+    }
+}
+
+/// When the test ends (the first condition met).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopSpec {
+    /// End once, after the peak and with at least one bond broken, the plate force has fallen below
+    /// this fraction of its peak (default 0.3). `None` disables it.
+    #[serde(default = "default_force_drop")]
+    pub force_below_peak_fraction: Option<f64>,
+    /// End once the plate has travelled this far (m). `None` disables it (default).
+    #[serde(default)]
+    pub max_plate_travel: Option<f64>,
+    /// Hard cap on the step count (default 200 000).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+fn default_force_drop() -> Option<f64> {
+    Some(0.3)
+}
+fn default_max_steps() -> u64 {
+    200_000
+}
+
+impl Default for StopSpec {
+    fn default() -> Self {
+        Self { force_below_peak_fraction: default_force_drop(), max_plate_travel: None, max_steps: default_max_steps() }
+    }
+}
+
+/// What the run records and writes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Record the plate force every this many steps (default 10).
+    #[serde(default = "default_record_every")]
+    pub record_every: u64,
+    /// Write a VTK snapshot every this many steps (default `None`: only the final state).
+    #[serde(default)]
+    pub snapshot_every: Option<u64>,
+    /// Damage threshold `T` of the fragment flood fill (default 0.3).
+    #[serde(default = "default_threshold")]
+    pub damage_threshold: f64,
+}
+
+fn default_record_every() -> u64 {
+    10
+}
+fn default_threshold() -> f64 {
+    0.3
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { record_every: default_record_every(), snapshot_every: None, damage_threshold: default_threshold() }
+    }
+}

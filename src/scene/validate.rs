@@ -1,0 +1,162 @@
+//! Range and consistency checks of a parsed scene.
+
+use std::path::PathBuf;
+
+use super::{Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError, TimeStepSpec};
+
+/// Bytes per directed (half) bond and per node of a body, for the up-front memory estimate.
+const BYTES_PER_HALF_BOND: f64 = 24.0;
+const BYTES_PER_NODE: f64 = 160.0;
+
+fn bad(field: &str, message: impl Into<String>) -> SceneError {
+    SceneError::Invalid { path: PathBuf::from("<string>"), field: field.into(), message: message.into() }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(field, format!("expected a finite number > 0, got {v}"))) }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(bad(field, format!("expected a finite number ≥ 0, got {v}"))) }
+}
+
+fn fraction(field: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 && v < 1.0 { Ok(()) } else { Err(bad(field, format!("expected a number in (0, 1), got {v}"))) }
+}
+
+fn normal(field: &str, n: &Normal) -> Result<(), SceneError> {
+    positive(&format!("{field}.mean"), n.mean)?;
+    non_negative(&format!("{field}.std"), n.std)?;
+    // Truncation by redrawing must accept a draw in reasonable time.
+    if n.std > 0.0 && n.mean / n.std < -3.0 {
+        return Err(bad(field, "mean is so far below zero that positive draws are too rare"));
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Checks every value's type-independent constraints (sign, range, consistency), including a
+    /// fixed time step against the stability limit and the memory the body would need.
+    ///
+    /// # Errors
+    /// [`SceneError::Invalid`] naming the first field at fault.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.version != SCENE_VERSION {
+            return Err(bad("version", format!("this perigrain reads scene version {SCENE_VERSION}, got {}", self.version)));
+        }
+        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
+            return Err(bad("name", "expected a non-empty name usable as a folder name (no slashes)"));
+        }
+        let Body::Disk { diameter, nodes_per_diameter, horizon_factor } = self.body;
+        positive("body.diameter", diameter)?;
+        if !(4..=20_000).contains(&nodes_per_diameter) {
+            return Err(bad("body.nodes_per_diameter", format!("expected 4 to 20000, got {nodes_per_diameter}")));
+        }
+        if !(horizon_factor.is_finite() && (1.0..=10.0).contains(&horizon_factor)) {
+            return Err(bad("body.horizon_factor", format!("expected 1 to 10 grid spacings, got {horizon_factor}")));
+        }
+        positive("material.youngs_modulus", self.material.youngs_modulus)?;
+        positive("material.density", self.material.density)?;
+        match self.material.fracture {
+            Fracture::Energy(g) => positive("material.fracture.Energy", g)?,
+            Fracture::CriticalStretch(s) => {
+                positive("material.fracture.CriticalStretch", s)?;
+                if s >= 1.0 {
+                    return Err(bad("material.fracture.CriticalStretch", format!("expected a stretch below 1, got {s}")));
+                }
+            }
+        }
+        match &self.defects {
+            Defects::None => {}
+            Defects::Random { d_over_d0, count_at_d0, length_over_d0, modulus_ratio } => {
+                positive("defects.d_over_d0", *d_over_d0)?;
+                non_negative("defects.count_at_d0", *count_at_d0)?;
+                let mean_count = count_at_d0 * d_over_d0 * d_over_d0;
+                if mean_count > 1e7 {
+                    return Err(bad("defects.count_at_d0", format!("mean count {mean_count:.3e} in the square is too large (limit 1e7)")));
+                }
+                normal("defects.length_over_d0", length_over_d0)?;
+                normal("defects.modulus_ratio", modulus_ratio)?;
+            }
+            Defects::List(list) => {
+                for (i, d) in list.iter().enumerate() {
+                    let f = format!("defects[{i}]");
+                    for (name, v) in [("a.0", d.a.0), ("a.1", d.a.1), ("b.0", d.b.0), ("b.1", d.b.1)] {
+                        if !v.is_finite() {
+                            return Err(bad(&format!("{f}.{name}"), format!("expected a finite coordinate, got {v}")));
+                        }
+                    }
+                    if d.a == d.b {
+                        return Err(bad(&f, "the two ends coincide"));
+                    }
+                    positive(&format!("{f}.modulus_ratio"), d.modulus_ratio)?;
+                }
+            }
+        }
+        match self.loading {
+            Loading::Brazilian { plate_speed } => positive("loading.Brazilian.plate_speed", plate_speed)?,
+        }
+        non_negative("contact.stiffness", self.contact.stiffness)?;
+        non_negative("contact.friction", self.contact.friction)?;
+        non_negative("contact.viscosity", self.contact.viscosity)?;
+        non_negative("damping.ratio", self.damping.ratio)?;
+        match self.time_step {
+            TimeStepSpec::Auto { safety } => {
+                if !(safety.is_finite() && safety > 0.0 && safety <= 1.0) {
+                    return Err(bad("time_step.Auto.safety", format!("expected a factor in (0, 1], got {safety}")));
+                }
+            }
+            TimeStepSpec::Fixed(dt) => positive("time_step.Fixed", dt)?,
+        }
+        if let Some(f) = self.stop.force_below_peak_fraction {
+            fraction("stop.force_below_peak_fraction", f)?;
+        }
+        if let Some(t) = self.stop.max_plate_travel {
+            positive("stop.max_plate_travel", t)?;
+        }
+        if self.stop.max_steps == 0 {
+            return Err(bad("stop.max_steps", "expected at least 1 step"));
+        }
+        if self.output.record_every == 0 {
+            return Err(bad("output.record_every", "expected at least 1"));
+        }
+        if self.output.snapshot_every == Some(0) {
+            return Err(bad("output.snapshot_every", "expected at least 1 (or None)"));
+        }
+        fraction("output.damage_threshold", self.output.damage_threshold)?;
+
+        let derived = Derived::new(self);
+        if derived.dt > derived.dt_critical {
+            return Err(bad(
+                "time_step.Fixed",
+                format!(
+                    "dt = {:.4e} s is above the stability limit {:.4e} s of this grid, material and contact stiffness",
+                    derived.dt, derived.dt_critical
+                ),
+            ));
+        }
+        let nodes = std::f64::consts::FRAC_PI_4 * f64::from(nodes_per_diameter).powi(2);
+        let bytes = nodes * (BYTES_PER_NODE + BYTES_PER_HALF_BOND * derived.stencil.len() as f64);
+        if let Some(avail) = available_memory() {
+            if bytes > 0.8 * avail {
+                return Err(bad(
+                    "body.nodes_per_diameter",
+                    format!(
+                        "this body needs about {:.1} GiB, more than this machine can give ({:.1} GiB available)",
+                        bytes / 2f64.powi(30),
+                        avail / 2f64.powi(30)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Available memory in bytes (Linux `/proc/meminfo`), if known.
+fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
+}

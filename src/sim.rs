@@ -1,0 +1,213 @@
+//! The simulation: a `bevy_ecs` world and the `Step` schedule that advances it.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::system::ScheduleSystem;
+
+use crate::analysis::{self, TestResults};
+use crate::components::{Bonds, Nodes};
+use crate::resources::{Clock, EndReason, Status};
+use crate::scene::{Derived, Scene, SceneError};
+use crate::systems::{contact, damping, end_of_test, failure, forces, integrate, record};
+
+/// Label of the schedule that advances the world by one time step.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Step;
+
+/// Phases of one velocity-Verlet step, in run order. Every system of the engine and of the
+/// loading plugins sits in one of them.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StepSystems {
+    /// First half-kick and drift ([`integrate::kick_and_drift`]).
+    KickDrift,
+    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates.
+    Loading,
+    /// Bond forces ([`forces::accumulate_bond_forces`]); overwrites the force arrays.
+    Forces,
+    /// Bond failure ([`failure::break_overstretched_bonds`]).
+    Failure,
+    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]).
+    Contact,
+    /// Global viscous damping ([`damping::apply_damping`]).
+    Damping,
+    /// Second half-kick and the clock ([`integrate::kick`], [`integrate::advance_clock`]).
+    Kick,
+    /// Loading history ([`record::record_plate_force`]).
+    Record,
+    /// End-of-test and blow-up detection ([`end_of_test`]).
+    EndOfTest,
+}
+
+/// A piece of engine behaviour that adds its systems (and resources) to a [`Sim`]: the idea of
+/// bevy_app's `Plugin`, without the app.
+pub trait SimPlugin {
+    /// Adds the plugin's systems to `sim`.
+    fn build(&self, sim: &mut Sim);
+}
+
+/// Why a simulation could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
+
+/// A world and its step schedule.
+pub struct Sim {
+    /// The ECS world: bodies, plates, defects and the resources of [`crate::resources`].
+    pub world: World,
+    step: Schedule,
+    scene: Scene,
+    derived: Derived,
+}
+
+/// The step schedule with its sets chained in the order of [`StepSystems`], a single-threaded
+/// executor (parallelism lives inside the systems) and ambiguity detection as an error.
+pub fn step_schedule() -> Schedule {
+    use StepSystems::*;
+    let mut s = Schedule::new(Step);
+    let strict = ScheduleBuildSettings { ambiguity_detection: LogLevel::Error, ..Default::default() };
+    s.set_executor(SingleThreadedExecutor::new())
+        .set_build_settings(strict)
+        .configure_sets((KickDrift, Loading, Forces, Failure, Contact, Damping, Kick, Record, EndOfTest).chain());
+    s
+}
+
+/// The engine's own systems: integration, forces, failure, contact, damping, recording, end.
+pub struct CorePlugin;
+
+impl SimPlugin for CorePlugin {
+    fn build(&self, sim: &mut Sim) {
+        use StepSystems::*;
+        sim.add_systems(integrate::kick_and_drift.in_set(KickDrift));
+        sim.add_systems(forces::accumulate_bond_forces.in_set(Forces));
+        sim.add_systems(failure::break_overstretched_bonds.in_set(Failure));
+        sim.add_systems(contact::apply_plate_contact.in_set(Contact));
+        sim.add_systems(damping::apply_damping.in_set(Damping));
+        sim.add_systems((integrate::kick, integrate::advance_clock).chain().in_set(Kick));
+        sim.add_systems(record::record_plate_force.in_set(Record));
+        sim.add_systems((end_of_test::detect_blow_up, end_of_test::detect_end_of_test).chain().in_set(EndOfTest));
+    }
+}
+
+impl Sim {
+    /// Builds the world of `scene` (grid, bonds, defects, plates, resources) and its schedule.
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] if the scene does not validate.
+    pub fn from_scene(scene: &Scene) -> Result<Sim, SimError> {
+        scene.validate()?;
+        let derived = Derived::new(scene);
+        let mut sim = Sim { world: World::new(), step: step_schedule(), scene: scene.clone(), derived };
+        CorePlugin.build(&mut sim);
+        crate::loading::plates::PlatesPlugin.build(&mut sim);
+        crate::scene::spawn(&mut sim.world, scene, &sim.derived);
+        Ok(sim)
+    }
+
+    /// Adds systems to the step schedule (what plugins call).
+    pub fn add_systems<M>(&mut self, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+        self.step.add_systems(systems);
+        self
+    }
+
+    /// The scene this simulation was built from.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// What the scene implies (dt, micromodulus, …).
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+
+    /// Advances the world by one time step.
+    pub fn step(&mut self) {
+        self.step.run(&mut self.world);
+    }
+
+    /// Advances the world by `n` steps, or fewer if the test ends first.
+    pub fn run_steps(&mut self, n: u64) {
+        for _ in 0..n {
+            if self.ended().is_some() {
+                return;
+            }
+            self.step();
+        }
+    }
+
+    /// Steps until an end condition is met, calling `progress` every `every` steps.
+    pub fn run_with(&mut self, every: u64, mut progress: impl FnMut(&Sim)) -> EndReason {
+        loop {
+            if let Some(reason) = self.ended() {
+                progress(self);
+                return reason;
+            }
+            self.step();
+            if self.clock().step % every.max(1) == 0 {
+                progress(self);
+            }
+        }
+    }
+
+    /// Steps until an end condition is met.
+    pub fn run(&mut self) -> EndReason {
+        self.run_with(u64::MAX, |_| {})
+    }
+
+    /// Why the test ended, if it did.
+    pub fn ended(&self) -> Option<EndReason> {
+        self.world.resource::<Status>().ended
+    }
+
+    /// The clock.
+    pub fn clock(&self) -> Clock {
+        *self.world.resource::<Clock>()
+    }
+
+    /// The first body's nodes and bonds.
+    pub fn body(&self) -> (&Nodes, &Bonds) {
+        let mut q = self.world.try_query::<(&Nodes, &Bonds)>().expect("components are registered at spawn");
+        q.iter(&self.world).next().expect("a scene always spawns one body")
+    }
+
+    /// Results of the test so far (peak force, strength, fragments, fields).
+    pub fn results(&self) -> TestResults {
+        analysis::results(self)
+    }
+
+    /// A hash of every node position and bond state bit: equal hashes mean (with overwhelming
+    /// probability) bit-identical states.
+    pub fn state_hash(&self) -> u64 {
+        let (nodes, bonds) = self.body();
+        let mut h = Fnv::default();
+        for (x, v) in nodes.pos.iter().zip(&nodes.vel) {
+            for w in [x.x, x.y, v.x, v.y] {
+                h.write(w.to_bits());
+            }
+        }
+        for &ok in &bonds.intact {
+            h.write(u64::from(ok));
+        }
+        h.0
+    }
+}
+
+/// 64-bit FNV-1a, so state hashes are the same on every platform and Rust version.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn write(&mut self, word: u64) {
+        for byte in word.to_le_bytes() {
+            self.0 ^= u64::from(byte);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}

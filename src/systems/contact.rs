@@ -1,0 +1,96 @@
+//! Penalty contact between nodes and rigid plates, with regularized Coulomb friction. Runs in
+//! [`StepSystems::Contact`](crate::sim::StepSystems::Contact), after the bond forces.
+
+use bevy_ecs::prelude::*;
+
+use crate::components::{ContactLaw, Nodes, Plate, PlateForce};
+use crate::math::{Real, Vector};
+
+/// Adds the contact forces of `plate` to the nodes that touch it and returns the reaction.
+///
+/// A node is a disk of radius `law.radius` (half the spacing): its overlap with the plate is
+/// `δ = radius − (x − p)·n`. Where `δ > 0` it gets the normal force `k_c·δ` along `n` and the
+/// tangential force `−min(μ·k_c·δ, η·|v_t|)·sign(v_t)`, with `v_t` its velocity along the plate
+/// relative to the plate: viscous for slow sliding, Coulomb once `η·|v_t|` reaches `μ·f_n`.
+/// Nodes are visited in index order, so the sums are the same on every run.
+pub fn plate_contact(pos: &[Vector], vel: &[Vector], force: &mut [Vector], law: &ContactLaw, plate: &Plate) -> PlateForce {
+    let n = plate.normal;
+    let t = n.perp();
+    let mut out = PlateForce::default();
+    for i in 0..pos.len() {
+        let overlap = law.radius - (pos[i] - plate.point).dot(n);
+        if overlap <= 0.0 {
+            continue;
+        }
+        let fn_ = law.stiffness * overlap;
+        let vt = (vel[i] - plate.velocity).dot(t);
+        let ft = -(law.viscosity * vt.abs()).min(law.friction * fn_) * vt.signum();
+        force[i] += n * fn_ + t * ft;
+        out.normal += fn_;
+        out.tangential -= ft;
+        out.contacts += 1;
+    }
+    out
+}
+
+/// Applies every plate's contact to every body and stores each plate's reaction.
+pub fn apply_plate_contact(mut bodies: Query<(&mut Nodes, &ContactLaw)>, mut plates: Query<(&Plate, &mut PlateForce)>) {
+    for (_, mut reaction) in &mut plates {
+        *reaction = PlateForce::default();
+    }
+    for (mut nodes, law) in &mut bodies {
+        let Nodes { pos, vel, force, .. } = &mut *nodes;
+        for (plate, mut reaction) in &mut plates {
+            let r = plate_contact(pos, vel, force, law, plate);
+            reaction.normal += r.normal;
+            reaction.tangential += r.tangential;
+            reaction.contacts += r.contacts;
+        }
+    }
+}
+
+/// Elastic energy stored in the contact springs of one plate (J per unit thickness).
+pub fn contact_energy(pos: &[Vector], law: &ContactLaw, plate: &Plate) -> Real {
+    pos.iter()
+        .map(|x| {
+            let overlap = law.radius - (*x - plate.point).dot(plate.normal);
+            if overlap > 0.0 { 0.5 * law.stiffness * overlap * overlap } else { 0.0 }
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law() -> ContactLaw {
+        ContactLaw { stiffness: 10.0, friction: 0.5, viscosity: 100.0, radius: 0.5 }
+    }
+
+    #[test]
+    fn normal_force_is_the_penalty_on_the_overlap() {
+        let plate = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
+        let pos = [Vector::new(0.0, 0.8), Vector::new(3.0, 0.0)];
+        let mut f = [Vector::ZERO; 2];
+        let r = plate_contact(&pos, &[Vector::ZERO; 2], &mut f, &law(), &plate);
+        // overlap = 0.5 − (0.8 − 1)·(−1) = 0.3, force 10·0.3 downwards; the far node is untouched.
+        assert!((f[0].y + 3.0).abs() < 1e-12 && f[0].x == 0.0);
+        assert_eq!(f[1], Vector::ZERO);
+        assert_eq!(r.contacts, 1);
+        assert!((r.normal - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn friction_is_capped_by_coulomb() {
+        let plate = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
+        let pos = [Vector::new(0.0, 0.8)];
+        let mut f = [Vector::ZERO];
+        // Fast sliding: viscous force 100·1 ≫ μ·f_n = 1.5, so friction is 1.5 against the motion.
+        plate_contact(&pos, &[Vector::new(1.0, 0.0)], &mut f, &law(), &plate);
+        assert!((f[0].x + 1.5).abs() < 1e-12);
+        // Slow sliding: viscous 100·0.001 = 0.1 < 1.5.
+        let mut f = [Vector::ZERO];
+        plate_contact(&pos, &[Vector::new(0.001, 0.0)], &mut f, &law(), &plate);
+        assert!((f[0].x + 0.1).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,34 @@
+//! Recording the loading history. Runs in [`StepSystems::Record`](crate::sim::StepSystems::Record).
+
+use bevy_ecs::prelude::*;
+
+use crate::components::{Measured, Plate, PlateForce};
+use crate::resources::{Clock, ForceSample, Recorder};
+
+/// Tracks the measured plate's force and travel every step (so the peak is exact) and keeps a
+/// sample every `Recorder::every` steps.
+pub fn record_plate_force(
+    clock: Res<Clock>,
+    mut recorder: ResMut<Recorder>,
+    plates: Query<(&Plate, &PlateForce, Has<Measured>)>,
+) {
+    let (mut force, mut reaction, mut travel) = (0.0, 0.0, 0.0);
+    for (plate, f, measured) in &plates {
+        if measured {
+            force += f.normal;
+            travel = plate.travel();
+        } else {
+            reaction += f.normal;
+        }
+    }
+    recorder.last_force = force;
+    recorder.last_displacement = travel;
+    if force > recorder.peak_force {
+        recorder.peak_force = force;
+        recorder.peak_displacement = travel;
+        recorder.peak_step = clock.step;
+    }
+    if clock.step % recorder.every == 0 {
+        recorder.samples.push(ForceSample { step: clock.step, time: clock.time, displacement: travel, force, reaction });
+    }
+}
