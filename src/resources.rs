@@ -81,6 +81,9 @@ pub struct FailureStats {
     pub broken_total: u64,
     /// Bonds broken in the last step.
     pub broken_last_step: u64,
+    /// Step of the first bond failure and the mean reference position of the nodes that lost a
+    /// bond in it (m): where the fracture started.
+    pub first_break: Option<(u64, [Real; 2])>,
 }
 
 /// One recorded sample of the loading history.

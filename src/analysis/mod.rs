@@ -31,6 +31,8 @@ pub struct TestResults {
     pub tensile_strength: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
+    /// Step and place (m) of the first bond failure.
+    pub first_break: Option<(u64, [f64; 2])>,
     /// Defects drawn (in the circumscribing square, for random populations).
     pub defects_total: usize,
     /// Defects with some part inside the particle.
@@ -81,6 +83,7 @@ pub fn results(sim: &Sim) -> TestResults {
         peak_displacement: recorder.peak_displacement,
         tensile_strength: 2.0 * recorder.peak_force / (std::f64::consts::PI * particle.diameter),
         broken_bonds: world.resource::<FailureStats>().broken_total,
+        first_break: world.resource::<FailureStats>().first_break,
         defects_total: total,
         defects_in_disk: inside,
         fragments,

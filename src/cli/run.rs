@@ -85,6 +85,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         println!("E s0              {:.6e} Pa", summary.e_s0);
         println!("fragments         {} (T = {}), mean area ratio {:.4}", r.fragments.count(), summary.damage_threshold, summary.mean_fragment_area_ratio);
         println!("broken bonds      {}", r.broken_bonds);
+        if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius) {
+            println!("first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})", at[0], at[1]);
+        }
         println!("wall time         {:.2} s", wall);
         println!("bond updates/s    {:.3e} ({} thread(s))", summary.bond_updates_per_second, threads);
         if let Some(f) = &r.failure {

@@ -7,9 +7,9 @@ use image::{Rgb, RgbImage};
 use crate::analysis::Fragments;
 use crate::components::Lattice;
 
-/// Pixels per node: at least 512 pixels across the image.
+/// Pixels per node: at least 2, and about 768 pixels across the image.
 fn scale(lattice: &Lattice) -> u32 {
-    (512 / lattice.size[0].max(lattice.size[1]).max(1)).max(1) as u32
+    (768 / lattice.size[0].max(lattice.size[1]).max(1)).max(2) as u32
 }
 
 fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {

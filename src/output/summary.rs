@@ -50,6 +50,11 @@ pub struct Summary {
     pub fragment_area_ratios: Vec<f64>,
     /// Bonds broken.
     pub broken_bonds: u64,
+    /// Step of the first bond failure.
+    pub first_break_step: Option<u64>,
+    /// Where the first bonds broke, over the radius (`[x/R, y/R]`): near `[0, 0]` for a crack that
+    /// starts in the centre, near `[0, ±1]` for crushing at a plate.
+    pub first_break_over_radius: Option<[f64; 2]>,
     /// Defects drawn.
     pub defects_total: usize,
     /// Defects with some part in the particle.
@@ -91,6 +96,8 @@ impl Summary {
             mean_fragment_area_ratio: r.mean_fragment_area_ratio(),
             fragment_area_ratios: ratios,
             broken_bonds: r.broken_bonds,
+            first_break_step: r.first_break.map(|f| f.0),
+            first_break_over_radius: r.first_break.map(|f| f.1.map(|v| 2.0 * v / sim.scene().body.size())),
             defects_total: r.defects_total,
             defects_in_disk: r.defects_in_disk,
             end_reason: r.end_reason.map_or("running", |e| e.as_str()).into(),

@@ -7,6 +7,8 @@ use super::{Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Sc
 /// Bytes per directed (half) bond and per node of a body, for the up-front memory estimate.
 const BYTES_PER_HALF_BOND: f64 = 24.0;
 const BYTES_PER_NODE: f64 = 160.0;
+/// The longest scene name (a folder name; most file systems allow 255 bytes).
+const MAX_NAME_BYTES: usize = 255;
 
 fn bad(field: &str, message: impl Into<String>) -> SceneError {
     SceneError::Invalid { path: PathBuf::from("<string>"), field: field.into(), message: message.into() }
@@ -44,8 +46,20 @@ impl Scene {
         if self.version != SCENE_VERSION {
             return Err(bad("version", format!("this perigrain reads scene version {SCENE_VERSION}, got {}", self.version)));
         }
-        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
-            return Err(bad("name", "expected a non-empty name usable as a folder name (no slashes)"));
+        if self.name.is_empty()
+            || self.name.len() > MAX_NAME_BYTES
+            || self.name.contains(['/', '\\'])
+            || self.name.starts_with('.')
+            || self.name.chars().any(char::is_control)
+        {
+            return Err(bad(
+                "name",
+                format!(
+                    "expected a non-empty name usable as a folder name (at most {MAX_NAME_BYTES} bytes, no slashes, \
+                     no control characters, no leading dot), got {:?}",
+                    self.name
+                ),
+            ));
         }
         let Body::Disk { diameter, nodes_per_diameter, horizon_factor } = self.body;
         positive("body.diameter", diameter)?;
@@ -126,12 +140,68 @@ impl Scene {
         fraction("output.damage_threshold", self.output.damage_threshold)?;
 
         let derived = Derived::new(self);
+        // Each value can be in range and the combination still overflow or underflow (e.g. a
+        // diameter of 1e300 m, or a modulus given in Pa where GPa was meant, cubed by the horizon).
+        let (e, rho, dx) = (self.material.youngs_modulus, self.material.density, derived.spacing);
+        let derived_checks = [
+            ("body.diameter", "grid spacing dx", dx, format!("D = {diameter:e} m, {nodes_per_diameter} nodes per diameter")),
+            ("material.density", "node mass ρ·dx²", derived.node_mass, format!("ρ = {rho:e} kg/m³, dx = {dx:e} m")),
+            (
+                "material.youngs_modulus",
+                "micromodulus 9E/(πh³)",
+                derived.micromodulus,
+                format!("E = {e:e} Pa, h = {:e} m", derived.horizon),
+            ),
+            ("material.youngs_modulus", "bond stiffness c·dx⁴", derived.bond_stiffness, format!("E = {e:e} Pa, dx = {dx:e} m")),
+            (
+                "contact.stiffness",
+                "stability limit dt_crit",
+                derived.dt_critical,
+                format!("contact stiffness {:e} E", self.contact.stiffness),
+            ),
+        ];
+        for (field, what, v, inputs) in derived_checks {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    field,
+                    format!("the derived {what} is {v:e} ({inputs}), expected a finite number > 0: use SI units and sizes"),
+                ));
+            }
+        }
+        if let Fracture::Energy(g) = self.material.fracture {
+            let s0 = derived.critical_stretch;
+            if !(s0.is_finite() && s0 > 0.0 && s0 < 1.0) {
+                return Err(bad(
+                    "material.fracture.Energy",
+                    format!(
+                        "G = {g:e} J/m² gives a critical stretch s0 = sqrt(4πG/(9Eh)) = {s0:.4e}, expected a stretch \
+                         in (0, 1)"
+                    ),
+                ));
+            }
+        }
         if derived.dt > derived.dt_critical {
             return Err(bad(
                 "time_step.Fixed",
                 format!(
                     "dt = {:.4e} s is above the stability limit {:.4e} s of this grid, material and contact stiffness",
                     derived.dt, derived.dt_critical
+                ),
+            ));
+        }
+        // The damping force acts on the half-step velocity: alone it scales a velocity by
+        // `1 − γ·dt` per step, so γ·dt ≥ 1 overshoots (reverses the velocity) and near 2 (less with
+        // the bonds' stiffness) the run goes unstable and breaks bonds for no physical reason.
+        let gamma_dt = derived.damping * derived.dt;
+        if !(gamma_dt.is_finite() && gamma_dt < 1.0) {
+            return Err(bad(
+                "damping.ratio",
+                format!(
+                    "ratio {} gives γ·dt = {gamma_dt:.3} with dt = {:.4e} s, expected γ·dt < 1 (a ratio below {:.4}) \
+                     for the explicit step to stay stable",
+                    self.damping.ratio,
+                    derived.dt,
+                    diameter / (2.0 * std::f64::consts::PI * derived.bar_wave_speed * derived.dt)
                 ),
             ));
         }

@@ -7,7 +7,7 @@ use bevy_ecs::prelude::*;
 
 use crate::components::{Bonds, Material, Nodes};
 use crate::math::{Real, Vector};
-use crate::resources::FailureStats;
+use crate::resources::{Clock, FailureStats};
 
 /// Breaks every intact half-bond with stretch above `s0`, scanning only the nodes whose
 /// `max_stretch` (from the force pass) exceeds it; returns how many bonds broke (each counted
@@ -35,10 +35,19 @@ pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
 }
 
 /// Breaks the over-stretched bonds of every body and counts them.
-pub fn break_overstretched_bonds(mut stats: ResMut<FailureStats>, mut bodies: Query<(&Nodes, &mut Bonds, &Material)>) {
+pub fn break_overstretched_bonds(
+    clock: Res<Clock>,
+    mut stats: ResMut<FailureStats>,
+    mut bodies: Query<(&Nodes, &mut Bonds, &Material)>,
+) {
     let mut count = 0;
     for (nodes, mut bonds, material) in &mut bodies {
-        count += break_bonds(&nodes.pos, &mut bonds, material.critical_stretch);
+        let n = break_bonds(&nodes.pos, &mut bonds, material.critical_stretch);
+        if n > 0 && stats.first_break.is_none() {
+            let (sum, k) = bonds.broken.iter().zip(&nodes.ref_pos).filter(|(b, _)| **b > 0).fold((Vector::ZERO, 0.0), |(s, k), (_, x)| (s + *x, k + 1.0));
+            stats.first_break = Some((clock.step, (sum / k).to_array()));
+        }
+        count += n;
     }
     stats.broken_last_step = count;
     stats.broken_total += count;
