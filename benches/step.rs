@@ -7,7 +7,8 @@ use perigrain::prelude::*;
 use perigrain::systems::forces::bond_forces;
 
 fn reference() -> Sim {
-    let scene = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("default scene is valid");
+    let scene =
+        perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("default scene is valid");
     let mut sim = Sim::from_scene(&scene).expect("default scene builds");
     // Load the disk a little so bonds carry stretch, as in a real test.
     sim.run_steps(200);
@@ -27,7 +28,10 @@ fn bench_forces(c: &mut Criterion) {
     let mut g = c.benchmark_group("bond_forces/256");
     g.throughput(Throughput::Elements(bonds.bond_count() as u64));
     for n in thread_counts() {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
         g.bench_function(format!("{n}_threads"), |b| {
             pool.install(|| b.iter(|| bond_forces(&nodes.pos, bonds, &mut force, &mut smax)))
         });
@@ -38,10 +42,15 @@ fn bench_forces(c: &mut Criterion) {
 fn bench_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step/256");
     for n in thread_counts() {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
         let mut sim = pool.install(reference);
         g.throughput(Throughput::Elements(sim.body().1.bond_count() as u64));
-        g.bench_function(format!("{n}_threads"), |b| pool.install(|| b.iter(|| sim.step())));
+        g.bench_function(format!("{n}_threads"), |b| {
+            pool.install(|| b.iter(|| sim.step()))
+        });
     }
     g.finish();
 }

@@ -67,10 +67,18 @@ pub struct Sim {
 pub fn step_schedule() -> Schedule {
     use StepSystems::*;
     let mut s = Schedule::new(Step);
-    let strict = ScheduleBuildSettings { ambiguity_detection: LogLevel::Error, ..Default::default() };
+    let strict = ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..Default::default()
+    };
     s.set_executor(SingleThreadedExecutor::new())
         .set_build_settings(strict)
-        .configure_sets((KickDrift, Loading, Forces, Failure, Contact, Damping, Kick, Record, EndOfTest).chain());
+        .configure_sets(
+            (
+                KickDrift, Loading, Forces, Failure, Contact, Damping, Kick, Record, EndOfTest,
+            )
+                .chain(),
+        );
     s
 }
 
@@ -85,9 +93,17 @@ impl SimPlugin for CorePlugin {
         sim.add_systems(failure::break_overstretched_bonds.in_set(Failure));
         sim.add_systems(contact::apply_plate_contact.in_set(Contact));
         sim.add_systems(damping::apply_damping.in_set(Damping));
-        sim.add_systems((integrate::kick, integrate::advance_clock).chain().in_set(Kick));
+        sim.add_systems(
+            (integrate::kick, integrate::advance_clock)
+                .chain()
+                .in_set(Kick),
+        );
         sim.add_systems(record::record_plate_force.in_set(Record));
-        sim.add_systems((end_of_test::detect_blow_up, end_of_test::detect_end_of_test).chain().in_set(EndOfTest));
+        sim.add_systems(
+            (end_of_test::detect_blow_up, end_of_test::detect_end_of_test)
+                .chain()
+                .in_set(EndOfTest),
+        );
     }
 }
 
@@ -99,7 +115,12 @@ impl Sim {
     pub fn from_scene(scene: &Scene) -> Result<Sim, SimError> {
         scene.validate()?;
         let derived = Derived::new(scene);
-        let mut sim = Sim { world: World::new(), step: step_schedule(), scene: scene.clone(), derived };
+        let mut sim = Sim {
+            world: World::new(),
+            step: step_schedule(),
+            scene: scene.clone(),
+            derived,
+        };
         CorePlugin.build(&mut sim);
         crate::loading::plates::PlatesPlugin.build(&mut sim);
         crate::scene::spawn(&mut sim.world, scene, &sim.derived);
@@ -107,7 +128,10 @@ impl Sim {
     }
 
     /// Adds systems to the step schedule (what plugins call).
-    pub fn add_systems<M>(&mut self, systems: impl IntoScheduleConfigs<ScheduleSystem, M>) -> &mut Self {
+    pub fn add_systems<M>(
+        &mut self,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
         self.step.add_systems(systems);
         self
     }
@@ -168,8 +192,13 @@ impl Sim {
 
     /// The first body's nodes and bonds.
     pub fn body(&self) -> (&Nodes, &Bonds) {
-        let mut q = self.world.try_query::<(&Nodes, &Bonds)>().expect("components are registered at spawn");
-        q.iter(&self.world).next().expect("a scene always spawns one body")
+        let mut q = self
+            .world
+            .try_query::<(&Nodes, &Bonds)>()
+            .expect("components are registered at spawn");
+        q.iter(&self.world)
+            .next()
+            .expect("a scene always spawns one body")
     }
 
     /// Results of the test so far (peak force, strength, fragments, fields).

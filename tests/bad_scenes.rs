@@ -21,63 +21,172 @@ struct Case {
 }
 
 const fn parse(file: &'static str, line: usize, keys: &'static [&'static str]) -> Case {
-    Case { file, line: Some(line), keys }
+    Case {
+        file,
+        line: Some(line),
+        keys,
+    }
 }
 
 const fn range(file: &'static str, keys: &'static [&'static str]) -> Case {
-    Case { file, line: None, keys }
+    Case {
+        file,
+        line: None,
+        keys,
+    }
 }
 
 /// Every file in [`BAD`], with what its message must say.
 const CASES: &[Case] = &[
     // Syntax.
-    parse("syntax_missing_paren.ron", 7, &["unexpected field", "`material`", "`disk`"]),
+    parse(
+        "syntax_missing_paren.ron",
+        7,
+        &["unexpected field", "`material`", "`disk`"],
+    ),
     parse("syntax_stray_comma.ron", 7, &["expected identifier"]),
     parse("syntax_garbage.ron", 6, &["expected identifier"]),
     parse("syntax_unclosed_string.ron", 4, &["expected end of string"]),
     parse("trailing_garbage.ron", 15, &["trailing characters"]),
     parse("empty.ron", 1, &["expected opening `(`", "`scene`"]),
     // Shape and types.
-    parse("unknown_field_top.ron", 6, &["unexpected field", "`colour`", "`scene`"]),
-    parse("unknown_field_nested.ron", 7, &["unexpected field", "`poisson_ratio`", "`materialspec`"]),
-    parse("unknown_variant_body.ron", 6, &["unexpected variant", "`square`", "`disk`"]),
+    parse(
+        "unknown_field_top.ron",
+        6,
+        &["unexpected field", "`colour`", "`scene`"],
+    ),
+    parse(
+        "unknown_field_nested.ron",
+        7,
+        &["unexpected field", "`poisson_ratio`", "`materialspec`"],
+    ),
+    parse(
+        "unknown_variant_body.ron",
+        6,
+        &["unexpected variant", "`square`", "`disk`"],
+    ),
     parse("wrong_type_string.ron", 7, &["expected float"]),
-    parse("wrong_type_negative_unsigned.ron", 6, &["integer is out of bounds"]),
+    parse(
+        "wrong_type_negative_unsigned.ron",
+        6,
+        &["integer is out of bounds"],
+    ),
     parse("missing_field.ron", 7, &["missing field", "`density`"]),
     parse("missing_field_top.ron", 14, &["missing field", "`loading`"]),
     // Ranges.
     range("wrong_version.ron", &["`version`", "version 1, got 2"]),
-    range("name_with_slash.ron", &["`name`", "no slashes", "../escape/bad"]),
+    range(
+        "name_with_slash.ron",
+        &["`name`", "no slashes", "../escape/bad"],
+    ),
     range("name_empty.ron", &["`name`", "non-empty"]),
-    range("negative_diameter.ron", &["`body.diameter`", "> 0", "got -0.01"]),
-    range("nan_diameter.ron", &["`body.diameter`", "finite", "got nan"]),
-    range("diameter_overflow.ron", &["`material.density`", "node mass", "inf", "si units"]),
-    range("zero_nodes_per_diameter.ron", &["`body.nodes_per_diameter`", "4 to 20000", "got 0"]),
-    range("nodes_per_diameter_above_limit.ron", &["`body.nodes_per_diameter`", "4 to 20000", "got 20001"]),
-    range("memory_exhausting.ron", &["`body.nodes_per_diameter`", "gib"]),
-    range("horizon_below_one.ron", &["`body.horizon_factor`", "1 to 10", "got 0.5"]),
-    range("negative_youngs_modulus.ron", &["`material.youngs_modulus`", "> 0", "got -70000000000"]),
-    range("youngs_modulus_overflow.ron", &["`material.youngs_modulus`", "micromodulus", "inf"]),
+    range(
+        "negative_diameter.ron",
+        &["`body.diameter`", "> 0", "got -0.01"],
+    ),
+    range(
+        "nan_diameter.ron",
+        &["`body.diameter`", "finite", "got nan"],
+    ),
+    range(
+        "diameter_overflow.ron",
+        &["`body.diameter`", "node mass", "inf", "si units"],
+    ),
+    range(
+        "zero_nodes_per_diameter.ron",
+        &["`body.nodes_per_diameter`", "4 to 20000", "got 0"],
+    ),
+    range(
+        "nodes_per_diameter_above_limit.ron",
+        &["`body.nodes_per_diameter`", "4 to 20000", "got 20001"],
+    ),
+    range(
+        "memory_exhausting.ron",
+        &["`body.nodes_per_diameter`", "gib"],
+    ),
+    range(
+        "horizon_below_one.ron",
+        &["`body.horizon_factor`", "1 to 10", "got 0.5"],
+    ),
+    range(
+        "negative_youngs_modulus.ron",
+        &["`material.youngs_modulus`", "> 0", "got -70000000000"],
+    ),
+    range(
+        "youngs_modulus_overflow.ron",
+        &["`material.youngs_modulus`", "micromodulus", "inf"],
+    ),
     range("zero_density.ron", &["`material.density`", "> 0", "got 0"]),
-    range("critical_stretch_one.ron", &["`material.fracture.criticalstretch`", "below 1", "got 1"]),
-    range("negative_fracture_energy.ron", &["`material.fracture.energy`", "> 0", "got -5"]),
-    range("fracture_energy_huge.ron", &["`material.fracture.energy`", "critical stretch", "(0, 1)"]),
-    range("zero_plate_speed.ron", &["`loading.brazilian.plate_speed`", "> 0", "got 0"]),
-    range("negative_plate_speed.ron", &["`loading.brazilian.plate_speed`", "> 0", "got -0.25"]),
-    range("negative_friction.ron", &["`contact.friction`", "≥ 0", "got -0.5"]),
-    range("negative_damping_ratio.ron", &["`damping.ratio`", "≥ 0", "got -0.1"]),
-    range("damping_ratio_unstable.ron", &["`damping.ratio`", "γ·dt", "stable"]),
-    range("safety_above_one.ron", &["`time_step.auto.safety`", "(0, 1]", "got 1.5"]),
-    range("fixed_dt_unstable.ron", &["`time_step.fixed`", "stability limit"]),
-    range("force_fraction_above_one.ron", &["`stop.force_below_peak_fraction`", "(0, 1)", "got 1.5"]),
+    range(
+        "critical_stretch_one.ron",
+        &["`material.fracture.criticalstretch`", "below 1", "got 1"],
+    ),
+    range(
+        "negative_fracture_energy.ron",
+        &["`material.fracture.energy`", "> 0", "got -5"],
+    ),
+    range(
+        "fracture_energy_huge.ron",
+        &["`material.fracture.energy`", "critical stretch", "(0, 1)"],
+    ),
+    range(
+        "zero_plate_speed.ron",
+        &["`loading.brazilian.plate_speed`", "> 0", "got 0"],
+    ),
+    range(
+        "negative_plate_speed.ron",
+        &["`loading.brazilian.plate_speed`", "> 0", "got -0.25"],
+    ),
+    range(
+        "negative_friction.ron",
+        &["`contact.friction`", "≥ 0", "got -0.5"],
+    ),
+    range(
+        "negative_damping_ratio.ron",
+        &["`damping.ratio`", "≥ 0", "got -0.1"],
+    ),
+    range(
+        "damping_ratio_unstable.ron",
+        &["`damping.ratio`", "γ·dt", "stable"],
+    ),
+    range(
+        "safety_above_one.ron",
+        &["`time_step.auto.safety`", "(0, 1]", "got 1.5"],
+    ),
+    range(
+        "fixed_dt_unstable.ron",
+        &["`time_step.fixed`", "stability limit"],
+    ),
+    range(
+        "force_fraction_above_one.ron",
+        &["`stop.force_below_peak_fraction`", "(0, 1)", "got 1.5"],
+    ),
     range("max_steps_zero.ron", &["`stop.max_steps`", "at least 1"]),
-    range("damage_threshold_one.ron", &["`output.damage_threshold`", "(0, 1)", "got 1"]),
-    range("damage_threshold_zero.ron", &["`output.damage_threshold`", "(0, 1)", "got 0"]),
-    range("record_every_zero.ron", &["`output.record_every`", "at least 1"]),
-    range("snapshot_every_zero.ron", &["`output.snapshot_every`", "at least 1"]),
+    range(
+        "damage_threshold_one.ron",
+        &["`output.damage_threshold`", "(0, 1)", "got 1"],
+    ),
+    range(
+        "damage_threshold_zero.ron",
+        &["`output.damage_threshold`", "(0, 1)", "got 0"],
+    ),
+    range(
+        "record_every_zero.ron",
+        &["`output.record_every`", "at least 1"],
+    ),
+    range(
+        "snapshot_every_zero.ron",
+        &["`output.snapshot_every`", "at least 1"],
+    ),
     range("defect_coinciding_ends.ron", &["`defects[1]`", "coincide"]),
-    range("defect_modulus_ratio_zero.ron", &["`defects[0].modulus_ratio`", "> 0", "got 0"]),
-    range("defect_random_negative_length.ron", &["`defects.length_over_d0.mean`", "> 0", "got -0.035"]),
+    range(
+        "defect_modulus_ratio_zero.ron",
+        &["`defects[0].modulus_ratio`", "> 0", "got 0"],
+    ),
+    range(
+        "defect_random_negative_length.ron",
+        &["`defects.length_over_d0.mean`", "> 0", "got -0.035"],
+    ),
 ];
 
 fn perigrain(args: &[&str]) -> Output {
@@ -94,7 +203,9 @@ fn check(path: &str) -> Output {
 
 /// A scratch folder of this test binary, emptied of `name` first.
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_scenes").join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("bad_scenes")
+        .join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
     dir
@@ -122,7 +233,10 @@ fn problems(out: &Output, path: &str, line: Option<usize>, keys: &[&str]) -> Vec
     }
     let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
     if lines.len() != 1 || !lines[0].starts_with("error: ") {
-        p.push(format!("expected one line starting with `error: `, got {} line(s)", lines.len()));
+        p.push(format!(
+            "expected one line starting with `error: `, got {} line(s)",
+            lines.len()
+        ));
     }
     if !stderr.contains(path) {
         p.push(format!("stderr does not name the file {path}"));
@@ -145,9 +259,20 @@ fn assert_none(failures: &[(String, Vec<String>, String)]) {
     let bad: Vec<String> = failures
         .iter()
         .filter(|(_, p, _)| !p.is_empty())
-        .map(|(name, p, stderr)| format!("{name}: {}\n    stderr: {}", p.join("; "), stderr.trim_end()))
+        .map(|(name, p, stderr)| {
+            format!(
+                "{name}: {}\n    stderr: {}",
+                p.join("; "),
+                stderr.trim_end()
+            )
+        })
         .collect();
-    assert!(bad.is_empty(), "{} case(s) failed:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} case(s) failed:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
 }
 
 #[test]
@@ -157,7 +282,11 @@ fn every_bad_scene_file_is_refused_with_a_clear_message() {
         let path = format!("{BAD}/{}", case.file);
         let out = check(&path);
         let p = problems(&out, &path, case.line, case.keys);
-        results.push((case.file.to_string(), p, String::from_utf8_lossy(&out.stderr).into_owned()));
+        results.push((
+            case.file.to_string(),
+            p,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ));
     }
     assert_none(&results);
 }
@@ -167,7 +296,12 @@ fn the_table_and_the_folder_agree_and_each_file_says_what_it_breaks() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(BAD);
     let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
         .expect("tests/scenes/bad exists")
-        .map(|e| e.expect("readable entry").file_name().to_string_lossy().into_owned())
+        .map(|e| {
+            e.expect("readable entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
         .filter(|n| n.ends_with(".ron"))
         .collect();
     on_disk.sort();
@@ -176,11 +310,17 @@ fn the_table_and_the_folder_agree_and_each_file_says_what_it_breaks() {
     let before = in_table.len();
     in_table.dedup();
     assert_eq!(before, in_table.len(), "a file is listed twice in CASES");
-    assert_eq!(on_disk, in_table, "every file in {BAD} needs a row in CASES and every row a file");
+    assert_eq!(
+        on_disk, in_table,
+        "every file in {BAD} needs a row in CASES and every row a file"
+    );
     for name in &on_disk {
         let text = std::fs::read_to_string(dir.join(name)).expect("readable scene");
         let first = text.lines().next().unwrap_or("");
-        assert!(first.starts_with("// ") && first.len() > 10, "{name}: the first line must be a `//` comment saying what it breaks");
+        assert!(
+            first.starts_with("// ") && first.len() > 10,
+            "{name}: the first line must be a `//` comment saying what it breaks"
+        );
     }
     assert!(CASES.len() >= 22);
 }
@@ -196,24 +336,65 @@ fn generated_bad_files_are_refused() {
     // The typed parser refuses the second parenthesis; what matters is no stack overflow.
     let nested = "(".repeat(100_000);
     let cases: Vec<(&str, String, Option<usize>, &[&str])> = vec![
-        ("zero bytes", write("zero_bytes.ron", b""), Some(1), &["expected opening `(`"]),
-        ("blank", write("blank.ron", b"  \n\t\n"), Some(1), &["expected opening `(`"]),
-        ("binary garbage", write("binary.ron", &[0xff, 0xfe, 0x00, 0x01, 0x80, 0xc3, 0x28]), None, &["cannot read", "utf-8"]),
-        ("deep nesting", write("nested.ron", nested.as_bytes()), Some(1), &["expected identifier"]),
-        ("a folder", dir.to_str().expect("UTF-8 path").to_owned(), None, &["cannot read"]),
-        ("missing file", dir.join("does_not_exist.ron").to_str().expect("UTF-8 path").to_owned(), None, &["cannot read"]),
+        (
+            "zero bytes",
+            write("zero_bytes.ron", b""),
+            Some(1),
+            &["expected opening `(`"],
+        ),
+        (
+            "blank",
+            write("blank.ron", b"  \n\t\n"),
+            Some(1),
+            &["expected opening `(`"],
+        ),
+        (
+            "binary garbage",
+            write("binary.ron", &[0xff, 0xfe, 0x00, 0x01, 0x80, 0xc3, 0x28]),
+            None,
+            &["cannot read", "utf-8"],
+        ),
+        (
+            "deep nesting",
+            write("nested.ron", nested.as_bytes()),
+            Some(1),
+            &["expected identifier"],
+        ),
+        (
+            "a folder",
+            dir.to_str().expect("UTF-8 path").to_owned(),
+            None,
+            &["cannot read"],
+        ),
+        (
+            "missing file",
+            dir.join("does_not_exist.ron")
+                .to_str()
+                .expect("UTF-8 path")
+                .to_owned(),
+            None,
+            &["cannot read"],
+        ),
     ];
     let mut results = Vec::new();
     for (name, path, line, keys) in cases {
         let out = check(&path);
         let p = problems(&out, &path, line, keys);
-        results.push((name.to_string(), p, String::from_utf8_lossy(&out.stderr).into_owned()));
+        results.push((
+            name.to_string(),
+            p,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ));
     }
     // An endless device must be refused by the size limit, not read until memory runs out.
     if Path::new("/dev/zero").exists() {
         let out = check("/dev/zero");
         let p = problems(&out, "/dev/zero", None, &["cannot read", "larger than"]);
-        results.push(("/dev/zero".into(), p, String::from_utf8_lossy(&out.stderr).into_owned()));
+        results.push((
+            "/dev/zero".into(),
+            p,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ));
     }
     assert_none(&results);
 }
@@ -223,23 +404,53 @@ fn run_refuses_bad_scenes_before_creating_the_output_folder() {
     let dir = scratch("run");
     let mut results = Vec::new();
     for (file, line, keys) in [
-        ("syntax_stray_comma.ron", Some(7), &["expected identifier"][..]),
-        ("unknown_field_nested.ron", Some(7), &["`poisson_ratio`"][..]),
-        ("fixed_dt_unstable.ron", None, &["`time_step.fixed`", "stability limit"][..]),
+        (
+            "syntax_stray_comma.ron",
+            Some(7),
+            &["expected identifier"][..],
+        ),
+        (
+            "unknown_field_nested.ron",
+            Some(7),
+            &["`poisson_ratio`"][..],
+        ),
+        (
+            "fixed_dt_unstable.ron",
+            None,
+            &["`time_step.fixed`", "stability limit"][..],
+        ),
         ("name_with_slash.ron", None, &["`name`"][..]),
     ] {
         let path = format!("{BAD}/{file}");
         let out_dir = dir.join(file.trim_end_matches(".ron"));
-        let out = perigrain(&["run", &path, "--quiet", "--threads", "1", "--out", out_dir.to_str().expect("UTF-8 path")]);
+        let out = perigrain(&[
+            "run",
+            &path,
+            "--quiet",
+            "--threads",
+            "1",
+            "--out",
+            out_dir.to_str().expect("UTF-8 path"),
+        ]);
         let mut p = problems(&out, &path, line, keys);
         if out_dir.exists() {
             p.push("the output folder was created".into());
         }
-        results.push((format!("run {file}"), p, String::from_utf8_lossy(&out.stderr).into_owned()));
+        results.push((
+            format!("run {file}"),
+            p,
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        ));
     }
     let missing = dir.join("does_not_exist.ron");
     let missing = missing.to_str().expect("UTF-8 path");
-    let out = perigrain(&["run", missing, "--quiet", "--out", dir.join("missing").to_str().expect("UTF-8 path")]);
+    let out = perigrain(&[
+        "run",
+        missing,
+        "--quiet",
+        "--out",
+        dir.join("missing").to_str().expect("UTF-8 path"),
+    ]);
     results.push((
         "run missing file".into(),
         problems(&out, missing, None, &["cannot read"]),
@@ -256,6 +467,9 @@ fn good_scenes_pass_check() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{path}: check failed: {stderr}");
         assert!(!stderr.contains("panicked"), "{path}: {stderr}");
-        assert!(String::from_utf8_lossy(&out.stdout).contains("dt critical"), "{path}: check printed no summary");
+        assert!(
+            String::from_utf8_lossy(&out.stdout).contains("dt critical"),
+            "{path}: check printed no summary"
+        );
     }
 }

@@ -16,8 +16,10 @@ fn node_and_bond_counts_are_what_the_grid_and_horizon_give() {
     let (nodes, bonds) = sim.body();
     // Brute force: integer points in the closed disk of radius 16 spacings, and pairs closer than
     // the horizon (3.015 spacings), counted once.
-    let pts: Vec<(i32, i32)> =
-        (-16..=16).flat_map(|j| (-16..=16).map(move |i| (i, j))).filter(|&(i, j)| i * i + j * j <= 256).collect();
+    let pts: Vec<(i32, i32)> = (-16..=16)
+        .flat_map(|j| (-16..=16).map(move |i| (i, j)))
+        .filter(|&(i, j)| i * i + j * j <= 256)
+        .collect();
     assert_eq!(nodes.len(), pts.len());
     let mut pairs = 0;
     for (a, p) in pts.iter().enumerate() {
@@ -42,19 +44,29 @@ fn elastic_curve(scene: &Scene) -> Vec<(f64, f64)> {
             out.push((s.displacement, 0.5 * (s.force + s.reaction)));
         }
     }
-    assert!(sim.world.resource::<FailureStats>().broken_total > 0, "no bond broke before the end");
+    assert!(
+        sim.world.resource::<FailureStats>().broken_total > 0,
+        "no bond broke before the end"
+    );
     out
 }
 
 /// Least-squares slope and the largest deviation from the fitted line relative to the largest force.
 fn fit(points: &[(f64, f64)]) -> (f64, f64) {
     let n = points.len() as f64;
-    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
     let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let slope = sxy / sxx;
     let fmax = points.iter().map(|p| p.1).fold(0.0, f64::max);
-    let dev = points.iter().map(|p| (p.1 - (my + slope * (p.0 - mx))).abs()).fold(0.0, f64::max) / fmax;
+    let dev = points
+        .iter()
+        .map(|p| (p.1 - (my + slope * (p.0 - mx))).abs())
+        .fold(0.0, f64::max)
+        / fmax;
     (slope, dev)
 }
 
@@ -65,9 +77,17 @@ fn elastic_stage_is_linear_and_scales_with_youngs_modulus() {
     // Skip the first fifth: the first contacts and the start-up wave.
     let tail = &curve[curve.len() / 5..];
     let (slope, dev) = fit(tail);
-    assert!(tail.len() > 50, "only {} samples before the first break", tail.len());
+    assert!(
+        tail.len() > 50,
+        "only {} samples before the first break",
+        tail.len()
+    );
     // Linear within 3% of the peak force (contact stiffening and residual waves stay below that).
-    assert!(dev < 0.03, "force departs from a line by {:.1}% of its peak", 100.0 * dev);
+    assert!(
+        dev < 0.03,
+        "force departs from a line by {:.1}% of its peak",
+        100.0 * dev
+    );
 
     let mut stiffer = scene.clone();
     stiffer.material.youngs_modulus *= 2.0;
@@ -76,8 +96,15 @@ fn elastic_stage_is_linear_and_scales_with_youngs_modulus() {
     let curve2 = elastic_curve(&stiffer);
     let (slope2, _) = fit(&curve2[curve2.len() / 5..]);
     let ratio = slope2 / slope;
-    eprintln!("elastic: {} samples, deviation {:.4}, slope ratio {ratio:.4}", tail.len(), dev);
-    assert!((ratio - 2.0).abs() < 0.04, "doubling E multiplied the slope by {ratio}");
+    eprintln!(
+        "elastic: {} samples, deviation {:.4}, slope ratio {ratio:.4}",
+        tail.len(),
+        dev
+    );
+    assert!(
+        (ratio - 2.0).abs() < 0.04,
+        "doubling E multiplied the slope by {ratio}"
+    );
 }
 
 #[test]
@@ -86,12 +113,24 @@ fn a_small_defective_disk_breaks_into_fragments() {
     let mut sim = Sim::from_scene(&scene).unwrap();
     let reason = sim.run();
     let r = sim.results();
-    assert_eq!(reason, EndReason::ForceDrop, "ended by {reason:?} after {} steps", r.steps);
-    assert!(r.fragments.count() >= 2, "{} fragments", r.fragments.count());
+    assert_eq!(
+        reason,
+        EndReason::ForceDrop,
+        "ended by {reason:?} after {} steps",
+        r.steps
+    );
+    assert!(
+        r.fragments.count() >= 2,
+        "{} fragments",
+        r.fragments.count()
+    );
     assert!(r.damage.iter().all(|d| (0.0..=1.0).contains(d)));
     assert!(r.damage.iter().any(|&d| d > 0.3));
     let d = scene.body.size();
-    assert!((r.tensile_strength - 2.0 * r.peak_force / (std::f64::consts::PI * d)).abs() <= 1e-12 * r.tensile_strength);
+    assert!(
+        (r.tensile_strength - 2.0 * r.peak_force / (std::f64::consts::PI * d)).abs()
+            <= 1e-12 * r.tensile_strength
+    );
     assert!(r.defects_in_disk > 0 && r.defects_in_disk <= r.defects_total);
 }
 
@@ -103,7 +142,14 @@ fn results_do_not_depend_on_the_thread_count() {
             let mut sim = Sim::from_scene(&scene).unwrap();
             sim.run();
             let r = sim.results();
-            (sim.state_hash(), r.peak_force.to_bits(), r.steps, r.fragments.label.clone(), r.damage.clone(), r.stress.clone())
+            (
+                sim.state_hash(),
+                r.peak_force.to_bits(),
+                r.steps,
+                r.fragments.label.clone(),
+                r.damage.clone(),
+                r.stress.clone(),
+            )
         })
     };
     let (one, two) = (run(1), run(2));
@@ -111,9 +157,17 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(one.1, two.1, "peak forces differ");
     assert_eq!(one.2, two.2);
     assert_eq!(one.3, two.3);
-    assert_eq!(one.4.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), two.4.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        one.4.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        two.4.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     assert_eq!(one.5.len(), two.5.len());
-    assert!(one.5.iter().zip(&two.5).all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+    assert!(
+        one.5
+            .iter()
+            .zip(&two.5)
+            .all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits))
+    );
 }
 
 #[test]
@@ -122,7 +176,11 @@ fn same_seed_same_defects_other_seed_other_defects() {
     let hash = |s: &Scene| {
         let sim = Sim::from_scene(s).unwrap();
         let (_, bonds) = sim.body();
-        bonds.stiffness.iter().map(|k| k.to_bits()).fold(0u64, |h, b| h.rotate_left(5) ^ b)
+        bonds
+            .stiffness
+            .iter()
+            .map(|k| k.to_bits())
+            .fold(0u64, |h, b| h.rotate_left(5) ^ b)
     };
     let mut other = scene.clone();
     other.seed += 1;
@@ -147,7 +205,11 @@ fn crosses_by_solving(p: Vector, q: Vector, a: Vector, b: Vector) -> bool {
 fn a_defect_lowers_the_stiffness_of_exactly_the_bonds_crossing_it() {
     let mut scene = ok_scene("small_intact.ron");
     let (a, b) = ((-0.0021, -0.0013), (0.0017, 0.0024));
-    scene.defects = Defects::List(vec![DefectSpec { a, b, modulus_ratio: 0.2 }]);
+    scene.defects = Defects::List(vec![DefectSpec {
+        a,
+        b,
+        modulus_ratio: 0.2,
+    }]);
     let sim = Sim::from_scene(&scene).unwrap();
     let k = sim.derived().bond_stiffness;
     let (nodes, bonds) = sim.body();
@@ -157,7 +219,10 @@ fn a_defect_lowers_the_stiffness_of_exactly_the_bonds_crossing_it() {
         for e in bonds.row(i) {
             let j = bonds.neighbor[e] as usize;
             let cross = crosses_by_solving(nodes.ref_pos[i], nodes.ref_pos[j], a, b);
-            assert_eq!(cross, segments_cross(nodes.ref_pos[i], nodes.ref_pos[j], a, b));
+            assert_eq!(
+                cross,
+                segments_cross(nodes.ref_pos[i], nodes.ref_pos[j], a, b)
+            );
             let expected = if cross { 0.2 * k } else { k };
             assert_eq!(bonds.stiffness[e], expected, "bond {i}-{j}");
             crossing += usize::from(cross);
@@ -172,13 +237,26 @@ fn a_defect_lowers_the_stiffness_of_exactly_the_bonds_crossing_it() {
 fn the_smallest_modulus_governs_where_defects_overlap() {
     let mut scene = ok_scene("small_intact.ron");
     scene.defects = Defects::List(vec![
-        DefectSpec { a: (-0.002, 0.0001), b: (0.002, 0.0001), modulus_ratio: 0.5 },
-        DefectSpec { a: (-0.002, 0.0001), b: (0.002, 0.0001), modulus_ratio: 0.1 },
+        DefectSpec {
+            a: (-0.002, 0.0001),
+            b: (0.002, 0.0001),
+            modulus_ratio: 0.5,
+        },
+        DefectSpec {
+            a: (-0.002, 0.0001),
+            b: (0.002, 0.0001),
+            modulus_ratio: 0.1,
+        },
     ]);
     let sim = Sim::from_scene(&scene).unwrap();
     let k = sim.derived().bond_stiffness;
     let (_, bonds) = sim.body();
-    let weakened: Vec<f64> = bonds.stiffness.iter().copied().filter(|&s| s != k).collect();
+    let weakened: Vec<f64> = bonds
+        .stiffness
+        .iter()
+        .copied()
+        .filter(|&s| s != k)
+        .collect();
     assert!(!weakened.is_empty());
     assert!(weakened.iter().all(|&s| s == 0.1 * k));
 }

@@ -7,19 +7,27 @@ use perigrain::prelude::*;
 
 /// A scene under `tests/scenes/ok/`.
 pub fn ok_scene(name: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/ok").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenes/ok")
+        .join(name);
     perigrain::scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A scene under `scenes/`.
 pub fn shipped_scene(name: &str) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
     perigrain::scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Runs `f` on a rayon pool of `n` threads.
 pub fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(f)
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .unwrap()
+        .install(f)
 }
 
 /// A fresh temporary folder.

@@ -21,11 +21,20 @@ impl Fragments {
     }
     /// Each fragment's area over the particle's (node counts, since every node has area `dx²`).
     pub fn area_ratios(&self) -> Vec<f64> {
-        self.sizes.iter().map(|&s| s as f64 / self.node_count as f64).collect()
+        self.sizes
+            .iter()
+            .map(|&s| s as f64 / self.node_count as f64)
+            .collect()
     }
     /// Mean fragment area over the particle area (0 with no fragment).
     pub fn mean_area_ratio(&self) -> f64 {
-        if self.sizes.is_empty() { 0.0 } else { self.sizes.iter().sum::<usize>() as f64 / self.sizes.len() as f64 / self.node_count as f64 }
+        if self.sizes.is_empty() {
+            0.0
+        } else {
+            self.sizes.iter().sum::<usize>() as f64
+                / self.sizes.len() as f64
+                / self.node_count as f64
+        }
     }
 }
 
@@ -60,7 +69,11 @@ pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragment
         }
         sizes.push(size);
     }
-    Fragments { label, sizes, node_count: n }
+    Fragments {
+        label,
+        sizes,
+        node_count: n,
+    }
 }
 
 #[cfg(test)]
@@ -72,7 +85,10 @@ mod tests {
     fn a_damaged_column_splits_a_square_in_two() {
         let cells: Vec<[i32; 2]> = (0..5).flat_map(|j| (0..5).map(move |i| [i, j])).collect();
         let lattice = lattice_from_cells(cells.clone(), 1.0);
-        let damage: Vec<f64> = cells.iter().map(|c| if c[0] == 2 { 0.5 } else { 0.1 }).collect();
+        let damage: Vec<f64> = cells
+            .iter()
+            .map(|c| if c[0] == 2 { 0.5 } else { 0.1 })
+            .collect();
         let f = flood_fill(&lattice, &damage, 0.3);
         assert_eq!(f.sizes, vec![10, 10]);
         assert!((f.mean_area_ratio() - 0.4).abs() < 1e-12);

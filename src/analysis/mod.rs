@@ -7,7 +7,6 @@ mod stress;
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
 
-
 use crate::components::{Defect, Lattice, Particle};
 use crate::resources::{EndReason, FailureStats, Recorder, Status};
 use crate::sim::Sim;
@@ -27,12 +26,16 @@ pub struct TestResults {
     pub peak_force: f64,
     /// Plate travel at the peak (m).
     pub peak_displacement: f64,
+    /// Step of the peak.
+    pub peak_step: u64,
     /// Tensile strength `σ_t = 2F/(πD)` (Pa, unit thickness).
     pub tensile_strength: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step and place (m) of the first bond failure.
     pub first_break: Option<(u64, [f64; 2])>,
+    /// Step and place (m) of the first bond failure within half a radius of the centre.
+    pub first_central_break: Option<(u64, [f64; 2])>,
     /// Defects drawn (in the circumscribing square, for random populations).
     pub defects_total: usize,
     /// Defects with some part inside the particle.
@@ -63,7 +66,9 @@ pub fn results(sim: &Sim) -> TestResults {
     let recorder = world.resource::<Recorder>();
     let status = world.resource::<Status>();
     let damage = bonds.damage();
-    let mut world_q = world.try_query::<(&Lattice, &Particle)>().expect("registered at spawn");
+    let mut world_q = world
+        .try_query::<(&Lattice, &Particle)>()
+        .expect("registered at spawn");
     let (lattice, particle) = world_q.iter(world).next().expect("one body");
     let fragments = flood_fill(lattice, &damage, sim.scene().output.damage_threshold);
     let (mut total, mut inside) = (0, 0);
@@ -81,9 +86,11 @@ pub fn results(sim: &Sim) -> TestResults {
         dt: clock.dt,
         peak_force: recorder.peak_force,
         peak_displacement: recorder.peak_displacement,
+        peak_step: recorder.peak_step,
         tensile_strength: 2.0 * recorder.peak_force / (std::f64::consts::PI * particle.diameter),
         broken_bonds: world.resource::<FailureStats>().broken_total,
         first_break: world.resource::<FailureStats>().first_break,
+        first_central_break: world.resource::<FailureStats>().first_central_break,
         defects_total: total,
         defects_in_disk: inside,
         fragments,

@@ -13,18 +13,49 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     let r = sim.results();
     println!("scene            {} ({})", scene.name, path.display());
     println!("nodes            {}", nodes.len());
-    println!("bonds            {} ({} per interior node)", bonds.bond_count(), d.stencil.len());
-    println!("defects          {} drawn, {} in the particle", r.defects_total, r.defects_in_disk);
+    println!(
+        "bonds            {} ({} per interior node)",
+        bonds.bond_count(),
+        d.stencil.len()
+    );
+    println!(
+        "defects          {} drawn, {} in the particle",
+        r.defects_total, r.defects_in_disk
+    );
     println!("spacing dx       {:.6e} m", d.spacing);
-    println!("horizon h        {:.6e} m ({} dx)", d.horizon, scene.body.horizon_factor());
-    println!("micromodulus c   {:.6e} N/m^6  (9E/(pi h^3)), bond stiffness c dx^4 = {:.6e} N", d.micromodulus, d.bond_stiffness);
+    println!(
+        "horizon h        {:.6e} m ({} dx)",
+        d.horizon,
+        scene.body.horizon_factor()
+    );
+    println!(
+        "micromodulus c   {:.6e} N/m^6  (9E/(pi h^3)), bond stiffness c dx^4 = {:.6e} N",
+        d.micromodulus, d.bond_stiffness
+    );
     println!("critical stretch {:.6e}", d.critical_stretch);
-    println!("fracture energy  {:.6e} J/m^2  (9 E h s0^2 / (4 pi))", d.fracture_energy);
-    println!("E s0             {:.6e} Pa", scene.material.youngs_modulus * d.critical_stretch);
+    println!(
+        "fracture energy  {:.6e} J/m^2  (9 E h s0^2 / (4 pi))",
+        d.fracture_energy
+    );
+    println!(
+        "E s0             {:.6e} Pa",
+        scene.material.youngs_modulus * d.critical_stretch
+    );
     println!("dt critical      {:.6e} s", d.dt_critical);
-    println!("dt used          {:.6e} s ({:.3} of critical)", d.dt, d.dt / d.dt_critical);
-    println!("wave speed       {:.6e} m/s (plane stress), bar {:.6e} m/s", d.wave_speed, d.bar_wave_speed);
-    println!("transit time     {:.6e} s = {:.0} steps", d.transit_time, d.transit_time / d.dt);
+    println!(
+        "dt used          {:.6e} s ({:.3} of critical)",
+        d.dt,
+        d.dt / d.dt_critical
+    );
+    println!(
+        "wave speed       {:.6e} m/s (plane stress), bar {:.6e} m/s",
+        d.wave_speed, d.bar_wave_speed
+    );
+    println!(
+        "transit time     {:.6e} s = {:.0} steps",
+        d.transit_time,
+        d.transit_time / d.dt
+    );
     if let Some(t) = d.loading_time {
         println!(
             "loading time     {:.6e} s = {:.0} steps = {:.1} transit times (plate travel D*s0 at the plate speed, a rough time to failure)",
@@ -33,11 +64,19 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
             t / d.transit_time
         );
         if t / d.transit_time < 10.0 {
-            println!("warning: the loading time is under 10 wave transit times; the test is unlikely to be quasi-static");
+            println!(
+                "warning: the loading time is under 10 wave transit times; the test is unlikely to be quasi-static"
+            );
         }
     }
-    println!("damping gamma    {:.6e} 1/s ({} of critical at omega0 = pi c/D)", d.damping, scene.damping.ratio);
-    println!("contact k_c      {:.6e} N/m, friction {}, viscosity {} of critical", d.contact_stiffness, scene.contact.friction, scene.contact.viscosity);
+    println!(
+        "damping gamma    {:.6e} 1/s ({} of critical at omega0 = pi c/D)",
+        d.damping, scene.damping.ratio
+    );
+    println!(
+        "contact k_c      {:.6e} N/m, friction {}, viscosity {} of critical",
+        d.contact_stiffness, scene.contact.friction, scene.contact.viscosity
+    );
     println!("step cap         {}", scene.stop.max_steps);
     Ok(0)
 }

@@ -44,7 +44,8 @@ pub const EXIT_FAILED: i32 = 1;
 pub fn load_scene(path: Option<&std::path::Path>) -> Result<Scene, SceneError> {
     match path {
         Some(p) => crate::scene::load(p),
-        None => crate::scene::from_str(DEFAULT_SCENE).map_err(|e| e.with_path("<built-in scenes/brazilian.ron>".into())),
+        None => crate::scene::from_str(DEFAULT_SCENE)
+            .map_err(|e| e.with_path("<built-in scenes/brazilian.ron>".into())),
     }
 }
 
@@ -64,14 +65,23 @@ pub fn main() -> i32 {
     };
     match result {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            if e.downcast_ref::<SceneError>().is_some() { EXIT_BAD_INPUT } else { EXIT_FAILED }
-        }
+        Err(e) => match e.downcast_ref::<SceneError>() {
+            // A scene error's message already carries its cause; the chain would repeat it.
+            Some(se) => {
+                eprintln!("error: {se}");
+                EXIT_BAD_INPUT
+            }
+            None => {
+                eprintln!("error: {e:#}");
+                EXIT_FAILED
+            }
+        },
     }
 }
 
 /// A rayon pool of `threads` threads (0: one per core).
 pub(crate) fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    Ok(rayon::ThreadPoolBuilder::new().num_threads(threads).build()?)
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?)
 }

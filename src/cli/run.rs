@@ -33,8 +33,12 @@ const PROGRESS_EVERY: u64 = 200;
 /// Runs one test and writes its outputs.
 pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
     let scene = super::load_scene(args.scene.as_deref())?;
-    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&scene.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&scene.name));
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))?;
     let pool = super::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     pool.install(|| {
@@ -49,9 +53,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             threads,
             out.display()
         );
-        let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(scene.stop.max_steps) };
+        let bar = if args.quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(scene.stop.max_steps)
+        };
         bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} step {pos} ({per_sec}) {msg}").expect("valid template"),
+            ProgressStyle::with_template("{elapsed_precise} step {pos} ({per_sec}) {msg}")
+                .expect("valid template"),
         );
         let snapshot_every = scene.output.snapshot_every;
         let mut snapshot_error = None;
@@ -60,11 +69,18 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             let step = sim.clock().step;
             let rec = sim.world.resource::<Recorder>();
             bar.set_position(step);
-            bar.set_message(format!("force {:.4e} N/m, peak {:.4e} N/m", rec.last_force, rec.peak_force));
+            bar.set_message(format!(
+                "force {:.4e} N/m, peak {:.4e} N/m",
+                rec.last_force, rec.peak_force
+            ));
             if let Some(every) = snapshot_every {
                 if step % every < PROGRESS_EVERY && snapshot_error.is_none() {
                     let r = sim.results();
-                    if let Err(e) = output::write_vtu(&out.join(format!("snapshot_{step:08}.vtu")), sim.body().0, &r) {
+                    if let Err(e) = output::write_vtu(
+                        &out.join(format!("snapshot_{step:08}.vtu")),
+                        sim.body().0,
+                        &r,
+                    ) {
                         snapshot_error = Some(e);
                     }
                 }
@@ -81,17 +97,41 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         println!("end reason        {}", reason.as_str());
         println!("steps             {}", r.steps);
         println!("peak force        {:.6e} N/m", r.peak_force);
-        println!("tensile strength  {:.6e} Pa (2F/(pi D))", r.tensile_strength);
+        println!(
+            "tensile strength  {:.6e} Pa (2F/(pi D))",
+            r.tensile_strength
+        );
         println!("E s0              {:.6e} Pa", summary.e_s0);
-        println!("fragments         {} (T = {}), mean area ratio {:.4}", r.fragments.count(), summary.damage_threshold, summary.mean_fragment_area_ratio);
+        println!(
+            "fragments         {} (T = {}), mean area ratio {:.4}",
+            r.fragments.count(),
+            summary.damage_threshold,
+            summary.mean_fragment_area_ratio
+        );
         println!("broken bonds      {}", r.broken_bonds);
-        if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius) {
-            println!("first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})", at[0], at[1]);
+        if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius)
+        {
+            println!(
+                "first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})",
+                at[0], at[1]
+            );
+        }
+        if let Some(step) = summary.first_central_break_step {
+            println!(
+                "first break r<R/2 step {step} (peak at step {})",
+                r.peak_step
+            );
         }
         println!("wall time         {:.2} s", wall);
-        println!("bond updates/s    {:.3e} ({} thread(s))", summary.bond_updates_per_second, threads);
+        println!(
+            "bond updates/s    {:.3e} ({} thread(s))",
+            summary.bond_updates_per_second, threads
+        );
         if let Some(f) = &r.failure {
-            eprintln!("error: the run failed: {f}; outputs so far are in {} (marked failed)", out.display());
+            eprintln!(
+                "error: the run failed: {f}; outputs so far are in {} (marked failed)",
+                out.display()
+            );
             return Ok(super::EXIT_FAILED);
         }
         Ok(0)
@@ -99,21 +139,34 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
 }
 
 /// Writes every output of a finished (or failed) run into `out`.
-pub fn write_outputs(sim: &Sim, r: &crate::analysis::TestResults, summary: &Summary, out: &Path) -> anyhow::Result<()> {
+pub fn write_outputs(
+    sim: &Sim,
+    r: &crate::analysis::TestResults,
+    summary: &Summary,
+    out: &Path,
+) -> anyhow::Result<()> {
     let ctx = |f: &str| format!("cannot write {}", out.join(f).display());
-    summary.write(&out.join("summary.json")).with_context(|| ctx("summary.json"))?;
+    summary
+        .write(&out.join("summary.json"))
+        .with_context(|| ctx("summary.json"))?;
     let rec = sim.world.resource::<Recorder>();
-    output::write_force_csv(&out.join("force.csv"), &rec.samples).with_context(|| ctx("force.csv"))?;
+    output::write_force_csv(&out.join("force.csv"), &rec.samples)
+        .with_context(|| ctx("force.csv"))?;
     let (nodes, _) = sim.body();
     output::write_nodes_csv(&out.join("nodes.csv"), nodes, r).with_context(|| ctx("nodes.csv"))?;
     let lattice = lattice(sim);
-    output::write_damage_png(&out.join("damage.png"), lattice, &r.damage).with_context(|| ctx("damage.png"))?;
-    output::write_fragments_png(&out.join("fragments.png"), lattice, &r.fragments).with_context(|| ctx("fragments.png"))?;
+    output::write_damage_png(&out.join("damage.png"), lattice, &r.damage)
+        .with_context(|| ctx("damage.png"))?;
+    output::write_fragments_png(&out.join("fragments.png"), lattice, &r.fragments)
+        .with_context(|| ctx("fragments.png"))?;
     output::write_vtu(&out.join("final.vtu"), nodes, r).with_context(|| ctx("final.vtu"))?;
     Ok(())
 }
 
 fn lattice(sim: &Sim) -> &Lattice {
-    let mut q = sim.world.try_query::<&Lattice>().expect("registered at spawn");
+    let mut q = sim
+        .world
+        .try_query::<&Lattice>()
+        .expect("registered at spawn");
     q.iter(&sim.world).next().expect("one body")
 }

@@ -47,7 +47,11 @@ impl Bonds {
         (0..self.node_count())
             .map(|i| {
                 let n = self.initial(i);
-                if n == 0 { 0.0 } else { f64::from(self.broken[i]) / f64::from(n) }
+                if n == 0 {
+                    0.0
+                } else {
+                    f64::from(self.broken[i]) / f64::from(n)
+                }
             })
             .collect()
     }

@@ -23,7 +23,13 @@ impl Nodes {
     /// Nodes at rest at `ref_pos`, each of mass `mass`.
     pub fn at_rest(ref_pos: Vec<Vector>, mass: Real) -> Self {
         let n = ref_pos.len();
-        Self { pos: ref_pos.clone(), ref_pos, vel: vec![Vector::ZERO; n], force: vec![Vector::ZERO; n], mass: vec![mass; n] }
+        Self {
+            pos: ref_pos.clone(),
+            ref_pos,
+            vel: vec![Vector::ZERO; n],
+            force: vec![Vector::ZERO; n],
+            mass: vec![mass; n],
+        }
     }
     /// Number of nodes.
     pub fn len(&self) -> usize {

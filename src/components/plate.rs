@@ -21,7 +21,12 @@ pub struct Plate {
 impl Plate {
     /// A plate at rest.
     pub fn new(point: Vector, normal: Vector) -> Self {
-        Self { point, start: point, normal: normal.normalize(), velocity: Vector::ZERO }
+        Self {
+            point,
+            start: point,
+            normal: normal.normalize(),
+            velocity: Vector::ZERO,
+        }
     }
     /// How far the plate has moved along its normal, positive into the bodies (m).
     pub fn travel(&self) -> Real {

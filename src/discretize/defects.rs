@@ -43,13 +43,30 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
         Defects::None => Vec::new(),
         Defects::List(list) => list
             .iter()
-            .map(|&DefectSpec { a, b, modulus_ratio }| Segment { a: Vector::from(a), b: Vector::from(b), modulus_ratio })
+            .map(
+                |&DefectSpec {
+                     a,
+                     b,
+                     modulus_ratio,
+                 }| Segment {
+                    a: Vector::from(a),
+                    b: Vector::from(b),
+                    modulus_ratio,
+                },
+            )
             .collect(),
-        Defects::Random { d_over_d0, count_at_d0, length_over_d0, modulus_ratio } => {
+        Defects::Random {
+            d_over_d0,
+            count_at_d0,
+            length_over_d0,
+            modulus_ratio,
+        } => {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let mean = count_at_d0 * d_over_d0 * d_over_d0;
             let count = if mean > 0.0 {
-                Poisson::new(mean).expect("mean checked finite and > 0").sample(&mut rng) as usize
+                Poisson::new(mean)
+                    .expect("mean checked finite and > 0")
+                    .sample(&mut rng) as usize
             } else {
                 0
             };
@@ -61,7 +78,11 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
                     let len = positive_normal(&mut rng, length_over_d0) / d_over_d0 * diameter;
                     let ratio = positive_normal(&mut rng, modulus_ratio);
                     let half = 0.5 * len * Vector::new(angle.cos(), angle.sin());
-                    Segment { a: centre - half, b: centre + half, modulus_ratio: ratio }
+                    Segment {
+                        a: centre - half,
+                        b: centre + half,
+                        modulus_ratio: ratio,
+                    }
                 })
                 .collect()
         }
@@ -86,7 +107,11 @@ pub fn segments_cross(p: Vector, q: Vector, a: Vector, b: Vector) -> bool {
 /// Whether any part of segment `a–b` lies in the disk of radius `r` centred on the origin.
 pub fn segment_meets_disk(a: Vector, b: Vector, r: f64) -> bool {
     let ab = b - a;
-    let t = if ab.length_squared() > 0.0 { (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if ab.length_squared() > 0.0 {
+        (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (a + t * ab).length_squared() <= r * r
 }
 
@@ -115,7 +140,9 @@ pub fn apply_defects(
         let mut count = 0;
         for j in j0.max(lattice.min[1])..=j1.min(lattice.min[1] + lattice.size[1] as i32 - 1) {
             for i in i0.max(lattice.min[0])..=i1.min(lattice.min[0] + lattice.size[0] as i32 - 1) {
-                let Some(u) = lattice.node_at(i, j) else { continue };
+                let Some(u) = lattice.node_at(i, j) else {
+                    continue;
+                };
                 let u = u as usize;
                 for b in bonds.row(u) {
                     let v = bonds.neighbor[b] as usize;

@@ -22,14 +22,29 @@ pub fn disk_lattice(nodes_per_diameter: u32, spacing: f64) -> Lattice {
 
 /// A lattice over the given cells (in the order given).
 pub fn lattice_from_cells(cell: Vec<[i32; 2]>, spacing: f64) -> Lattice {
-    let min = [cell.iter().map(|c| c[0]).min().unwrap_or(0), cell.iter().map(|c| c[1]).min().unwrap_or(0)];
-    let max = [cell.iter().map(|c| c[0]).max().unwrap_or(0), cell.iter().map(|c| c[1]).max().unwrap_or(0)];
-    let size = [(max[0] - min[0] + 1) as usize, (max[1] - min[1] + 1) as usize];
+    let min = [
+        cell.iter().map(|c| c[0]).min().unwrap_or(0),
+        cell.iter().map(|c| c[1]).min().unwrap_or(0),
+    ];
+    let max = [
+        cell.iter().map(|c| c[0]).max().unwrap_or(0),
+        cell.iter().map(|c| c[1]).max().unwrap_or(0),
+    ];
+    let size = [
+        (max[0] - min[0] + 1) as usize,
+        (max[1] - min[1] + 1) as usize,
+    ];
     let mut index = vec![u32::MAX; size[0] * size[1]];
     for (n, c) in cell.iter().enumerate() {
         index[(c[1] - min[1]) as usize * size[0] + (c[0] - min[0]) as usize] = n as u32;
     }
-    Lattice { spacing, cell, min, size, index }
+    Lattice {
+        spacing,
+        cell,
+        min,
+        size,
+        index,
+    }
 }
 
 #[cfg(test)]

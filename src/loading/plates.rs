@@ -33,6 +33,15 @@ pub fn spawn_brazilian(world: &mut World, lattice: &Lattice, plate_speed: f64) {
     let bottom = f64::from(lattice.cell.iter().map(|c| c[1]).min().unwrap_or(0)) * dx - 0.5 * dx;
     let mut upper = Plate::new(Vector::new(0.0, top), Vector::new(0.0, -1.0));
     upper.velocity = Vector::new(0.0, -plate_speed);
-    world.spawn((upper, PlateForce::default(), Measured, Name::new("top plate")));
-    world.spawn((Plate::new(Vector::new(0.0, bottom), Vector::new(0.0, 1.0)), PlateForce::default(), Name::new("bottom plate")));
+    world.spawn((
+        upper,
+        PlateForce::default(),
+        Measured,
+        Name::new("top plate"),
+    ));
+    world.spawn((
+        Plate::new(Vector::new(0.0, bottom), Vector::new(0.0, 1.0)),
+        PlateForce::default(),
+        Name::new("bottom plate"),
+    ));
 }

@@ -33,7 +33,8 @@ fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
 fn save(img: &RgbImage, path: &Path) -> std::io::Result<()> {
     super::write_atomic(path, |w| {
         let mut buf = Vec::new();
-        img.write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png).map_err(std::io::Error::other)?;
+        img.write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png)
+            .map_err(std::io::Error::other)?;
         w.write_all(&buf)
     })
 }
@@ -54,7 +55,11 @@ pub fn write_damage_png(path: &Path, lattice: &Lattice, damage: &[f64]) -> std::
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_fragments_png(path: &Path, lattice: &Lattice, fragments: &Fragments) -> std::io::Result<()> {
+pub fn write_fragments_png(
+    path: &Path,
+    lattice: &Lattice,
+    fragments: &Fragments,
+) -> std::io::Result<()> {
     // Largest fragments get the first colours, so the main pieces are always distinct.
     let mut order: Vec<usize> = (0..fragments.count()).collect();
     order.sort_by_key(|&k| std::cmp::Reverse(fragments.sizes[k]));

@@ -16,8 +16,14 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes `path` atomically: `fill` writes into `path.tmp`, which is then renamed.
-pub(crate) fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+pub(crate) fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
     {
         let file = std::fs::File::create(&tmp)?;
         let mut w = std::io::BufWriter::new(file);

@@ -55,6 +55,11 @@ pub struct Summary {
     /// Where the first bonds broke, over the radius (`[x/R, y/R]`): near `[0, 0]` for a crack that
     /// starts in the centre, near `[0, ±1]` for crushing at a plate.
     pub first_break_over_radius: Option<[f64; 2]>,
+    /// Step of the first bond failure within half a radius of the centre (compare with the peak
+    /// step: a splitting crack starts there before the peak).
+    pub first_central_break_step: Option<u64>,
+    /// Step of the peak force.
+    pub peak_step: u64,
     /// Defects drawn.
     pub defects_total: usize,
     /// Defects with some part in the particle.
@@ -71,14 +76,24 @@ pub struct Summary {
 
 impl Summary {
     /// The summary of `sim`'s results, with the measured stepping wall time.
-    pub fn new(sim: &Sim, r: &TestResults, wall_seconds: f64, steps_timed: u64, threads: usize) -> Summary {
+    pub fn new(
+        sim: &Sim,
+        r: &TestResults,
+        wall_seconds: f64,
+        steps_timed: u64,
+        threads: usize,
+    ) -> Summary {
         let d = sim.derived();
         let mut ratios = r.fragments.area_ratios();
         ratios.sort_by(|a, b| b.total_cmp(a));
         Summary {
             scene: sim.scene().name.clone(),
             seed: sim.scene().seed,
-            status: if r.failure.is_some() { "failed".into() } else { "ok".into() },
+            status: if r.failure.is_some() {
+                "failed".into()
+            } else {
+                "ok".into()
+            },
             failure: r.failure.clone(),
             node_count: r.node_count,
             bond_count: r.bond_count,
@@ -97,12 +112,20 @@ impl Summary {
             fragment_area_ratios: ratios,
             broken_bonds: r.broken_bonds,
             first_break_step: r.first_break.map(|f| f.0),
-            first_break_over_radius: r.first_break.map(|f| f.1.map(|v| 2.0 * v / sim.scene().body.size())),
+            first_break_over_radius: r
+                .first_break
+                .map(|f| f.1.map(|v| 2.0 * v / sim.scene().body.size())),
+            first_central_break_step: r.first_central_break.map(|f| f.0),
+            peak_step: r.peak_step,
             defects_total: r.defects_total,
             defects_in_disk: r.defects_in_disk,
             end_reason: r.end_reason.map_or("running", |e| e.as_str()).into(),
             wall_seconds,
-            bond_updates_per_second: if wall_seconds > 0.0 { r.bond_count as f64 * steps_timed as f64 / wall_seconds } else { 0.0 },
+            bond_updates_per_second: if wall_seconds > 0.0 {
+                r.bond_count as f64 * steps_timed as f64 / wall_seconds
+            } else {
+                0.0
+            },
             threads,
         }
     }

@@ -17,10 +17,17 @@ fn csv_err(e: csv::Error) -> std::io::Error {
 pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<()> {
     super::write_atomic(path, |w| {
         let mut c = csv::Writer::from_writer(w);
-        c.write_record(["step", "time", "displacement", "force", "reaction"]).map_err(csv_err)?;
+        c.write_record(["step", "time", "displacement", "force", "reaction"])
+            .map_err(csv_err)?;
         for s in samples {
-            c.write_record(&[s.step.to_string(), s.time.to_string(), s.displacement.to_string(), s.force.to_string(), s.reaction.to_string()])
-                .map_err(csv_err)?;
+            c.write_record(&[
+                s.step.to_string(),
+                s.time.to_string(),
+                s.displacement.to_string(),
+                s.force.to_string(),
+                s.reaction.to_string(),
+            ])
+            .map_err(csv_err)?;
         }
         c.flush()
     })
@@ -34,9 +41,16 @@ pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<
 pub fn write_nodes_csv(path: &Path, nodes: &Nodes, r: &TestResults) -> std::io::Result<()> {
     super::write_atomic(path, |w| {
         let mut c = csv::Writer::from_writer(w);
-        c.write_record(["x", "y", "ux", "uy", "damage", "fragment", "sxx", "syy", "sxy"]).map_err(csv_err)?;
+        c.write_record([
+            "x", "y", "ux", "uy", "damage", "fragment", "sxx", "syy", "sxy",
+        ])
+        .map_err(csv_err)?;
         for i in 0..nodes.len() {
-            let (x, u, s) = (nodes.ref_pos[i], nodes.pos[i] - nodes.ref_pos[i], r.stress[i]);
+            let (x, u, s) = (
+                nodes.ref_pos[i],
+                nodes.pos[i] - nodes.ref_pos[i],
+                r.stress[i],
+            );
             c.write_record(&[
                 x.x.to_string(),
                 x.y.to_string(),

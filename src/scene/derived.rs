@@ -68,7 +68,10 @@ impl Derived {
         let m = rho * dx * dx;
         // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|);
         // the contact spring adds its stiffness to the same diagonal.
-        let spring_sum: f64 = stencil.iter().map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx)).sum();
+        let spring_sum: f64 = stencil
+            .iter()
+            .map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx))
+            .sum();
         let kc = scene.contact.stiffness * e;
         let dt_critical = (2.0 * m / (spring_sum + kc)).sqrt();
         let dt = match scene.time_step {

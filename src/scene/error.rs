@@ -40,7 +40,11 @@ impl SceneError {
         match self {
             SceneError::Read { source, .. } => SceneError::Read { path, source },
             SceneError::Parse { source, .. } => SceneError::Parse { path, source },
-            SceneError::Invalid { field, message, .. } => SceneError::Invalid { path, field, message },
+            SceneError::Invalid { field, message, .. } => SceneError::Invalid {
+                path,
+                field,
+                message,
+            },
         }
     }
 }

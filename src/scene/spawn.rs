@@ -12,13 +12,28 @@ use crate::resources::{Clock, Damping, EndCondition, FailureStats, Recorder, Run
 
 /// Spawns everything `scene` describes into `world`; returns the body entity.
 pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
-    let Body::Disk { diameter, nodes_per_diameter, .. } = scene.body;
+    let Body::Disk {
+        diameter,
+        nodes_per_diameter,
+        ..
+    } = scene.body;
     let lattice = disk_lattice(nodes_per_diameter, d.spacing);
-    let ref_pos: Vec<Vector> = lattice.cell.iter().map(|c| Vector::new(f64::from(c[0]), f64::from(c[1])) * d.spacing).collect();
+    let ref_pos: Vec<Vector> = lattice
+        .cell
+        .iter()
+        .map(|c| Vector::new(f64::from(c[0]), f64::from(c[1])) * d.spacing)
+        .collect();
     let nodes = Nodes::at_rest(ref_pos, d.node_mass);
     let mut bonds = build_bonds(&lattice, &d.stencil, d.bond_stiffness);
     let segments = sample_defects(&scene.defects, diameter, scene.seed);
-    let crossed = apply_defects(&segments, &nodes, &lattice, d.horizon, &mut bonds, d.bond_stiffness);
+    let crossed = apply_defects(
+        &segments,
+        &nodes,
+        &lattice,
+        d.horizon,
+        &mut bonds,
+        d.bond_stiffness,
+    );
 
     let material = Material {
         youngs_modulus: scene.material.youngs_modulus,
@@ -35,7 +50,18 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     };
     let loading_lattice = lattice.clone();
     let body = world
-        .spawn((nodes, bonds, lattice, material, contact, Particle { diameter, spacing: d.spacing }, Name::new("particle")))
+        .spawn((
+            nodes,
+            bonds,
+            lattice,
+            material,
+            contact,
+            Particle {
+                diameter,
+                spacing: d.spacing,
+            },
+            Name::new("particle"),
+        ))
         .id();
     for (s, n) in segments.iter().zip(crossed) {
         world.spawn(Defect {
@@ -51,7 +77,11 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         Loading::Brazilian { plate_speed } => spawn_brazilian(world, &loading_lattice, plate_speed),
     }
 
-    world.insert_resource(Clock { step: 0, time: 0.0, dt: d.dt });
+    world.insert_resource(Clock {
+        step: 0,
+        time: 0.0,
+        dt: d.dt,
+    });
     world.insert_resource(Damping { gamma: d.damping });
     world.insert_resource(RunSeed(scene.seed));
     world.insert_resource(EndCondition {
@@ -61,6 +91,9 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     });
     world.insert_resource(Status::default());
     world.insert_resource(FailureStats::default());
-    world.insert_resource(Recorder { every: scene.output.record_every, ..Default::default() });
+    world.insert_resource(Recorder {
+        every: scene.output.record_every,
+        ..Default::default()
+    });
     body
 }

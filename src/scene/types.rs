@@ -74,7 +74,11 @@ impl Body {
     /// The grid spacing `dx` (m).
     pub fn spacing(&self) -> f64 {
         match self {
-            Body::Disk { diameter, nodes_per_diameter, .. } => diameter / f64::from(*nodes_per_diameter),
+            Body::Disk {
+                diameter,
+                nodes_per_diameter,
+                ..
+            } => diameter / f64::from(*nodes_per_diameter),
         }
     }
     /// The horizon factor `h / dx`.
@@ -201,7 +205,11 @@ fn default_viscosity() -> f64 {
 
 impl Default for ContactSpec {
     fn default() -> Self {
-        Self { stiffness: default_contact_stiffness(), friction: default_friction(), viscosity: default_viscosity() }
+        Self {
+            stiffness: default_contact_stiffness(),
+            friction: default_friction(),
+            viscosity: default_viscosity(),
+        }
     }
 }
 
@@ -221,7 +229,9 @@ fn default_damping_ratio() -> f64 {
 
 impl Default for DampingSpec {
     fn default() -> Self {
-        Self { ratio: default_damping_ratio() }
+        Self {
+            ratio: default_damping_ratio(),
+        }
     }
 }
 
@@ -269,7 +279,11 @@ fn default_max_steps() -> u64 {
 
 impl Default for StopSpec {
     fn default() -> Self {
-        Self { force_below_peak_fraction: default_force_drop(), max_plate_travel: None, max_steps: default_max_steps() }
+        Self {
+            force_below_peak_fraction: default_force_drop(),
+            max_plate_travel: None,
+            max_steps: default_max_steps(),
+        }
     }
 }
 
@@ -297,6 +311,10 @@ fn default_threshold() -> f64 {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { record_every: default_record_every(), snapshot_every: None, damage_threshold: default_threshold() }
+        Self {
+            record_every: default_record_every(),
+            snapshot_every: None,
+            damage_threshold: default_threshold(),
+        }
     }
 }

@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
-use super::{Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError, TimeStepSpec};
+use super::{
+    Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError,
+    TimeStepSpec,
+};
 
 /// Bytes per directed (half) bond and per node of a body, for the up-front memory estimate.
 const BYTES_PER_HALF_BOND: f64 = 24.0;
@@ -11,19 +14,35 @@ const BYTES_PER_NODE: f64 = 160.0;
 const MAX_NAME_BYTES: usize = 255;
 
 fn bad(field: &str, message: impl Into<String>) -> SceneError {
-    SceneError::Invalid { path: PathBuf::from("<string>"), field: field.into(), message: message.into() }
+    SceneError::Invalid {
+        path: PathBuf::from("<string>"),
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 fn positive(field: &str, v: f64) -> Result<(), SceneError> {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err(bad(field, format!("expected a finite number > 0, got {v}"))) }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected a finite number > 0, got {v}")))
+    }
 }
 
 fn non_negative(field: &str, v: f64) -> Result<(), SceneError> {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(bad(field, format!("expected a finite number ≥ 0, got {v}"))) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected a finite number ≥ 0, got {v}")))
+    }
 }
 
 fn fraction(field: &str, v: f64) -> Result<(), SceneError> {
-    if v.is_finite() && v > 0.0 && v < 1.0 { Ok(()) } else { Err(bad(field, format!("expected a number in (0, 1), got {v}"))) }
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(())
+    } else {
+        Err(bad(field, format!("expected a number in (0, 1), got {v}")))
+    }
 }
 
 fn normal(field: &str, n: &Normal) -> Result<(), SceneError> {
@@ -31,7 +50,10 @@ fn normal(field: &str, n: &Normal) -> Result<(), SceneError> {
     non_negative(&format!("{field}.std"), n.std)?;
     // Truncation by redrawing must accept a draw in reasonable time.
     if n.std > 0.0 && n.mean / n.std < -3.0 {
-        return Err(bad(field, "mean is so far below zero that positive draws are too rare"));
+        return Err(bad(
+            field,
+            "mean is so far below zero that positive draws are too rare",
+        ));
     }
     Ok(())
 }
@@ -44,7 +66,13 @@ impl Scene {
     /// [`SceneError::Invalid`] naming the first field at fault.
     pub fn validate(&self) -> Result<(), SceneError> {
         if self.version != SCENE_VERSION {
-            return Err(bad("version", format!("this perigrain reads scene version {SCENE_VERSION}, got {}", self.version)));
+            return Err(bad(
+                "version",
+                format!(
+                    "this perigrain reads scene version {SCENE_VERSION}, got {}",
+                    self.version
+                ),
+            ));
         }
         if self.name.is_empty()
             || self.name.len() > MAX_NAME_BYTES
@@ -61,13 +89,23 @@ impl Scene {
                 ),
             ));
         }
-        let Body::Disk { diameter, nodes_per_diameter, horizon_factor } = self.body;
+        let Body::Disk {
+            diameter,
+            nodes_per_diameter,
+            horizon_factor,
+        } = self.body;
         positive("body.diameter", diameter)?;
         if !(4..=20_000).contains(&nodes_per_diameter) {
-            return Err(bad("body.nodes_per_diameter", format!("expected 4 to 20000, got {nodes_per_diameter}")));
+            return Err(bad(
+                "body.nodes_per_diameter",
+                format!("expected 4 to 20000, got {nodes_per_diameter}"),
+            ));
         }
         if !(horizon_factor.is_finite() && (1.0..=10.0).contains(&horizon_factor)) {
-            return Err(bad("body.horizon_factor", format!("expected 1 to 10 grid spacings, got {horizon_factor}")));
+            return Err(bad(
+                "body.horizon_factor",
+                format!("expected 1 to 10 grid spacings, got {horizon_factor}"),
+            ));
         }
         positive("material.youngs_modulus", self.material.youngs_modulus)?;
         positive("material.density", self.material.density)?;
@@ -76,18 +114,31 @@ impl Scene {
             Fracture::CriticalStretch(s) => {
                 positive("material.fracture.CriticalStretch", s)?;
                 if s >= 1.0 {
-                    return Err(bad("material.fracture.CriticalStretch", format!("expected a stretch below 1, got {s}")));
+                    return Err(bad(
+                        "material.fracture.CriticalStretch",
+                        format!("expected a stretch below 1, got {s}"),
+                    ));
                 }
             }
         }
         match &self.defects {
             Defects::None => {}
-            Defects::Random { d_over_d0, count_at_d0, length_over_d0, modulus_ratio } => {
+            Defects::Random {
+                d_over_d0,
+                count_at_d0,
+                length_over_d0,
+                modulus_ratio,
+            } => {
                 positive("defects.d_over_d0", *d_over_d0)?;
                 non_negative("defects.count_at_d0", *count_at_d0)?;
                 let mean_count = count_at_d0 * d_over_d0 * d_over_d0;
                 if mean_count > 1e7 {
-                    return Err(bad("defects.count_at_d0", format!("mean count {mean_count:.3e} in the square is too large (limit 1e7)")));
+                    return Err(bad(
+                        "defects.count_at_d0",
+                        format!(
+                            "mean count {mean_count:.3e} in the square is too large (limit 1e7)"
+                        ),
+                    ));
                 }
                 normal("defects.length_over_d0", length_over_d0)?;
                 normal("defects.modulus_ratio", modulus_ratio)?;
@@ -95,9 +146,17 @@ impl Scene {
             Defects::List(list) => {
                 for (i, d) in list.iter().enumerate() {
                     let f = format!("defects[{i}]");
-                    for (name, v) in [("a.0", d.a.0), ("a.1", d.a.1), ("b.0", d.b.0), ("b.1", d.b.1)] {
+                    for (name, v) in [
+                        ("a.0", d.a.0),
+                        ("a.1", d.a.1),
+                        ("b.0", d.b.0),
+                        ("b.1", d.b.1),
+                    ] {
                         if !v.is_finite() {
-                            return Err(bad(&format!("{f}.{name}"), format!("expected a finite coordinate, got {v}")));
+                            return Err(bad(
+                                &format!("{f}.{name}"),
+                                format!("expected a finite coordinate, got {v}"),
+                            ));
                         }
                     }
                     if d.a == d.b {
@@ -108,7 +167,9 @@ impl Scene {
             }
         }
         match self.loading {
-            Loading::Brazilian { plate_speed } => positive("loading.Brazilian.plate_speed", plate_speed)?,
+            Loading::Brazilian { plate_speed } => {
+                positive("loading.Brazilian.plate_speed", plate_speed)?
+            }
         }
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;
@@ -117,7 +178,10 @@ impl Scene {
         match self.time_step {
             TimeStepSpec::Auto { safety } => {
                 if !(safety.is_finite() && safety > 0.0 && safety <= 1.0) {
-                    return Err(bad("time_step.Auto.safety", format!("expected a factor in (0, 1], got {safety}")));
+                    return Err(bad(
+                        "time_step.Auto.safety",
+                        format!("expected a factor in (0, 1], got {safety}"),
+                    ));
                 }
             }
             TimeStepSpec::Fixed(dt) => positive("time_step.Fixed", dt)?,
@@ -135,24 +199,56 @@ impl Scene {
             return Err(bad("output.record_every", "expected at least 1"));
         }
         if self.output.snapshot_every == Some(0) {
-            return Err(bad("output.snapshot_every", "expected at least 1 (or None)"));
+            return Err(bad(
+                "output.snapshot_every",
+                "expected at least 1 (or None)",
+            ));
         }
         fraction("output.damage_threshold", self.output.damage_threshold)?;
 
         let derived = Derived::new(self);
         // Each value can be in range and the combination still overflow or underflow (e.g. a
         // diameter of 1e300 m, or a modulus given in Pa where GPa was meant, cubed by the horizon).
-        let (e, rho, dx) = (self.material.youngs_modulus, self.material.density, derived.spacing);
+        // The fault goes to the diameter where the power of the spacing alone is out of range.
+        let (e, rho, dx, h) = (
+            self.material.youngs_modulus,
+            self.material.density,
+            derived.spacing,
+            derived.horizon,
+        );
+        let usable = |v: f64| v.is_finite() && v > 0.0;
+        let or_diameter = |other: &'static str, power: f64| {
+            if usable(power) {
+                other
+            } else {
+                "body.diameter"
+            }
+        };
         let derived_checks = [
-            ("body.diameter", "grid spacing dx", dx, format!("D = {diameter:e} m, {nodes_per_diameter} nodes per diameter")),
-            ("material.density", "node mass ρ·dx²", derived.node_mass, format!("ρ = {rho:e} kg/m³, dx = {dx:e} m")),
             (
-                "material.youngs_modulus",
+                "body.diameter",
+                "grid spacing dx",
+                dx,
+                format!("D = {diameter:e} m, {nodes_per_diameter} nodes per diameter"),
+            ),
+            (
+                or_diameter("material.density", dx * dx),
+                "node mass ρ·dx²",
+                derived.node_mass,
+                format!("ρ = {rho:e} kg/m³, dx = {dx:e} m"),
+            ),
+            (
+                or_diameter("material.youngs_modulus", h.powi(3)),
                 "micromodulus 9E/(πh³)",
                 derived.micromodulus,
-                format!("E = {e:e} Pa, h = {:e} m", derived.horizon),
+                format!("E = {e:e} Pa, h = {h:e} m"),
             ),
-            ("material.youngs_modulus", "bond stiffness c·dx⁴", derived.bond_stiffness, format!("E = {e:e} Pa, dx = {dx:e} m")),
+            (
+                or_diameter("material.youngs_modulus", dx.powi(4)),
+                "bond stiffness c·dx⁴",
+                derived.bond_stiffness,
+                format!("E = {e:e} Pa, dx = {dx:e} m"),
+            ),
             (
                 "contact.stiffness",
                 "stability limit dt_crit",
@@ -161,10 +257,12 @@ impl Scene {
             ),
         ];
         for (field, what, v, inputs) in derived_checks {
-            if !(v.is_finite() && v > 0.0) {
+            if !usable(v) {
                 return Err(bad(
                     field,
-                    format!("the derived {what} is {v:e} ({inputs}), expected a finite number > 0: use SI units and sizes"),
+                    format!(
+                        "the derived {what} is {v:e} ({inputs}), expected a finite number > 0: use SI units and sizes"
+                    ),
                 ));
             }
         }

@@ -13,7 +13,13 @@ use crate::math::{Real, Vector};
 /// tangential force `−min(μ·k_c·δ, η·|v_t|)·sign(v_t)`, with `v_t` its velocity along the plate
 /// relative to the plate: viscous for slow sliding, Coulomb once `η·|v_t|` reaches `μ·f_n`.
 /// Nodes are visited in index order, so the sums are the same on every run.
-pub fn plate_contact(pos: &[Vector], vel: &[Vector], force: &mut [Vector], law: &ContactLaw, plate: &Plate) -> PlateForce {
+pub fn plate_contact(
+    pos: &[Vector],
+    vel: &[Vector],
+    force: &mut [Vector],
+    law: &ContactLaw,
+    plate: &Plate,
+) -> PlateForce {
     let n = plate.normal;
     let t = n.perp();
     let mut out = PlateForce::default();
@@ -34,12 +40,17 @@ pub fn plate_contact(pos: &[Vector], vel: &[Vector], force: &mut [Vector], law: 
 }
 
 /// Applies every plate's contact to every body and stores each plate's reaction.
-pub fn apply_plate_contact(mut bodies: Query<(&mut Nodes, &ContactLaw)>, mut plates: Query<(&Plate, &mut PlateForce)>) {
+pub fn apply_plate_contact(
+    mut bodies: Query<(&mut Nodes, &ContactLaw)>,
+    mut plates: Query<(&Plate, &mut PlateForce)>,
+) {
     for (_, mut reaction) in &mut plates {
         *reaction = PlateForce::default();
     }
     for (mut nodes, law) in &mut bodies {
-        let Nodes { pos, vel, force, .. } = &mut *nodes;
+        let Nodes {
+            pos, vel, force, ..
+        } = &mut *nodes;
         for (plate, mut reaction) in &mut plates {
             let r = plate_contact(pos, vel, force, law, plate);
             reaction.normal += r.normal;
@@ -54,7 +65,11 @@ pub fn contact_energy(pos: &[Vector], law: &ContactLaw, plate: &Plate) -> Real {
     pos.iter()
         .map(|x| {
             let overlap = law.radius - (*x - plate.point).dot(plate.normal);
-            if overlap > 0.0 { 0.5 * law.stiffness * overlap * overlap } else { 0.0 }
+            if overlap > 0.0 {
+                0.5 * law.stiffness * overlap * overlap
+            } else {
+                0.0
+            }
         })
         .sum()
 }
@@ -64,7 +79,12 @@ mod tests {
     use super::*;
 
     fn law() -> ContactLaw {
-        ContactLaw { stiffness: 10.0, friction: 0.5, viscosity: 100.0, radius: 0.5 }
+        ContactLaw {
+            stiffness: 10.0,
+            friction: 0.5,
+            viscosity: 100.0,
+            radius: 0.5,
+        }
     }
 
     #[test]

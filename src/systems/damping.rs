@@ -11,9 +11,13 @@ use crate::resources::Damping;
 
 /// Adds `−γ·m·v` to every node's force.
 pub fn viscous_damping(force: &mut [Vector], vel: &[Vector], mass: &[Real], gamma: Real) {
-    force.par_iter_mut().zip(vel.par_iter().zip(mass.par_iter())).with_min_len(MIN_NODES_PER_TASK).for_each(|(f, (v, m))| {
-        *f -= *v * (gamma * m);
-    });
+    force
+        .par_iter_mut()
+        .zip(vel.par_iter().zip(mass.par_iter()))
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|(f, (v, m))| {
+            *f -= *v * (gamma * m);
+        });
 }
 
 /// Damps every body.
@@ -22,7 +26,9 @@ pub fn apply_damping(damping: Res<Damping>, mut bodies: Query<&mut Nodes>) {
         return;
     }
     for mut nodes in &mut bodies {
-        let Nodes { vel, force, mass, .. } = &mut *nodes;
+        let Nodes {
+            vel, force, mass, ..
+        } = &mut *nodes;
         viscous_damping(force, vel, mass, damping.gamma);
     }
 }

@@ -22,11 +22,17 @@ pub fn detect_end_of_test(
     }
     if !recorder.last_force.is_finite() {
         status.ended = Some(EndReason::NumericalFailure);
-        status.failure = Some(format!("the plate force is not finite at step {}: the time step or the contact stiffness is too large", clock.step));
+        status.failure = Some(format!(
+            "the plate force is not finite at step {}: the time step or the contact stiffness is too large",
+            clock.step
+        ));
         return;
     }
     if let Some(frac) = end.force_below_peak_fraction {
-        if stats.broken_total > 0 && clock.step > recorder.peak_step && recorder.last_force < frac * recorder.peak_force {
+        if stats.broken_total > 0
+            && clock.step > recorder.peak_step
+            && recorder.last_force < frac * recorder.peak_force
+        {
             status.ended = Some(EndReason::ForceDrop);
             return;
         }

@@ -5,7 +5,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::components::{Bonds, Material, Nodes};
+use crate::components::{Bonds, Material, Nodes, Particle};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats};
 
@@ -14,7 +14,15 @@ use crate::resources::{Clock, FailureStats};
 /// once). Both halves of a bond see bitwise-equal stretch, so they break in the same step.
 pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
     let mut broken_halves = 0u64;
-    let Bonds { offsets, neighbor, rest_len, intact, max_stretch, broken, .. } = bonds;
+    let Bonds {
+        offsets,
+        neighbor,
+        rest_len,
+        intact,
+        max_stretch,
+        broken,
+        ..
+    } = bonds;
     for i in 0..pos.len() {
         if max_stretch[i] <= s0 {
             continue;
@@ -38,17 +46,32 @@ pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
 pub fn break_overstretched_bonds(
     clock: Res<Clock>,
     mut stats: ResMut<FailureStats>,
-    mut bodies: Query<(&Nodes, &mut Bonds, &Material)>,
+    mut bodies: Query<(&Nodes, &mut Bonds, &Material, &Particle)>,
 ) {
     let mut count = 0;
-    for (nodes, mut bonds, material) in &mut bodies {
+    for (nodes, mut bonds, material, particle) in &mut bodies {
         let n = break_bonds(&nodes.pos, &mut bonds, material.critical_stretch);
         if n > 0 && stats.first_break.is_none() {
-            let (sum, k) = bonds.broken.iter().zip(&nodes.ref_pos).filter(|(b, _)| **b > 0).fold((Vector::ZERO, 0.0), |(s, k), (_, x)| (s + *x, k + 1.0));
-            stats.first_break = Some((clock.step, (sum / k).to_array()));
+            stats.first_break = mean_damaged_position(&nodes.ref_pos, &bonds.broken, f64::INFINITY)
+                .map(|x| (clock.step, x));
+        }
+        if n > 0 && stats.first_central_break.is_none() {
+            let r = 0.25 * particle.diameter;
+            stats.first_central_break =
+                mean_damaged_position(&nodes.ref_pos, &bonds.broken, r).map(|x| (clock.step, x));
         }
         count += n;
     }
     stats.broken_last_step = count;
     stats.broken_total += count;
+}
+
+/// Mean reference position of the nodes within `radius` of the origin that lost a bond.
+fn mean_damaged_position(ref_pos: &[Vector], broken: &[u32], radius: Real) -> Option<[Real; 2]> {
+    let (sum, k) = broken
+        .iter()
+        .zip(ref_pos)
+        .filter(|(b, x)| **b > 0 && x.length() < radius)
+        .fold((Vector::ZERO, 0.0), |(s, k), (_, x)| (s + *x, k + 1.0));
+    (k > 0.0).then(|| (sum / k).to_array())
 }

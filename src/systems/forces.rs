@@ -18,24 +18,36 @@ pub fn bond_forces(pos: &[Vector], bonds: &Bonds, force: &mut [Vector], max_stre
     assert_eq!(force.len(), n);
     assert_eq!(max_stretch.len(), n);
     assert_eq!(bonds.offsets.len(), n + 1);
-    let Bonds { offsets, neighbor, rest_len, stiffness, intact, .. } = bonds;
-    force.par_iter_mut().zip(max_stretch.par_iter_mut()).enumerate().with_min_len(MIN_NODES_PER_TASK).for_each(|(i, (f, smax))| {
-        let xi = pos[i];
-        let mut acc = Vector::ZERO;
-        let mut top = Real::NEG_INFINITY;
-        for b in offsets[i] as usize..offsets[i + 1] as usize {
-            if !intact[b] {
-                continue;
+    let Bonds {
+        offsets,
+        neighbor,
+        rest_len,
+        stiffness,
+        intact,
+        ..
+    } = bonds;
+    force
+        .par_iter_mut()
+        .zip(max_stretch.par_iter_mut())
+        .enumerate()
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|(i, (f, smax))| {
+            let xi = pos[i];
+            let mut acc = Vector::ZERO;
+            let mut top = Real::NEG_INFINITY;
+            for b in offsets[i] as usize..offsets[i + 1] as usize {
+                if !intact[b] {
+                    continue;
+                }
+                let d = pos[neighbor[b] as usize] - xi;
+                let len = d.length();
+                let s = len / rest_len[b] - 1.0;
+                top = top.max(s);
+                acc += d * (stiffness[b] * s / len);
             }
-            let d = pos[neighbor[b] as usize] - xi;
-            let len = d.length();
-            let s = len / rest_len[b] - 1.0;
-            top = top.max(s);
-            acc += d * (stiffness[b] * s / len);
-        }
-        *f = acc;
-        *smax = top;
-    });
+            *f = acc;
+            *smax = top;
+        });
 }
 
 /// Overwrites every body's forces with its bond forces.

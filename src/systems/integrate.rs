@@ -11,26 +11,43 @@ use crate::math::{Real, Vector};
 use crate::resources::Clock;
 
 /// `v += f/m·dt/2; x += v·dt` for every node.
-pub fn half_kick_and_drift(pos: &mut [Vector], vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) {
-    pos.par_iter_mut().zip(vel.par_iter_mut()).zip(force.par_iter().zip(mass.par_iter())).with_min_len(MIN_NODES_PER_TASK).for_each(
-        |((x, v), (f, m))| {
+pub fn half_kick_and_drift(
+    pos: &mut [Vector],
+    vel: &mut [Vector],
+    force: &[Vector],
+    mass: &[Real],
+    dt: Real,
+) {
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(force.par_iter().zip(mass.par_iter()))
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|((x, v), (f, m))| {
             *v += *f * (0.5 * dt / m);
             *x += *v * dt;
-        },
-    );
+        });
 }
 
 /// `v += f/m·dt/2` for every node.
 pub fn half_kick(vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) {
-    vel.par_iter_mut().zip(force.par_iter().zip(mass.par_iter())).with_min_len(MIN_NODES_PER_TASK).for_each(|(v, (f, m))| {
-        *v += *f * (0.5 * dt / m);
-    });
+    vel.par_iter_mut()
+        .zip(force.par_iter().zip(mass.par_iter()))
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|(v, (f, m))| {
+            *v += *f * (0.5 * dt / m);
+        });
 }
 
 /// First half of the step: half-kick with the previous forces, then drift.
 pub fn kick_and_drift(clock: Res<Clock>, mut bodies: Query<&mut Nodes>) {
     for mut nodes in &mut bodies {
-        let Nodes { pos, vel, force, mass, .. } = &mut *nodes;
+        let Nodes {
+            pos,
+            vel,
+            force,
+            mass,
+            ..
+        } = &mut *nodes;
         half_kick_and_drift(pos, vel, force, mass, clock.dt);
     }
 }
@@ -38,7 +55,9 @@ pub fn kick_and_drift(clock: Res<Clock>, mut bodies: Query<&mut Nodes>) {
 /// Second half of the step: half-kick with the new forces.
 pub fn kick(clock: Res<Clock>, mut bodies: Query<&mut Nodes>) {
     for mut nodes in &mut bodies {
-        let Nodes { vel, force, mass, .. } = &mut *nodes;
+        let Nodes {
+            vel, force, mass, ..
+        } = &mut *nodes;
         half_kick(vel, force, mass, clock.dt);
     }
 }

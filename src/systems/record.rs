@@ -29,6 +29,12 @@ pub fn record_plate_force(
         recorder.peak_step = clock.step;
     }
     if clock.step % recorder.every == 0 {
-        recorder.samples.push(ForceSample { step: clock.step, time: clock.time, displacement: travel, force, reaction });
+        recorder.samples.push(ForceSample {
+            step: clock.step,
+            time: clock.time,
+            displacement: travel,
+            force,
+            reaction,
+        });
     }
 }
