@@ -19,6 +19,14 @@ pub struct Bonds {
     pub stiffness: Vec<Real>,
     /// Whether the bond still holds. Broken bonds never heal.
     pub intact: Vec<bool>,
+    /// What the force loop reads, 9 bytes per half-bond instead of 21: the stiffness as `f32`, zero
+    /// once the bond is broken (so the loop needs no branch), and the index of the bond's reference
+    /// length in `class_inv_len` (a grid has a handful of distinct bond lengths).
+    pub active: Vec<f32>,
+    /// Length class of each half-bond.
+    pub len_class: Vec<u8>,
+    /// `1/|ξ|` of each length class (1/m).
+    pub class_inv_len: Vec<Real>,
     /// Largest stretch of each node's intact bonds in the last force pass (what failure scans).
     pub max_stretch: Vec<Real>,
     /// Broken bonds per node (the damage numerator).
@@ -41,6 +49,19 @@ impl Bonds {
     /// Initial bond count of node `i`.
     pub fn initial(&self, i: usize) -> u32 {
         self.offsets[i + 1] - self.offsets[i]
+    }
+    /// Sets the stiffness of half-bond `b` (and what the force loop reads).
+    pub fn set_stiffness(&mut self, b: usize, k: Real) {
+        self.stiffness[b] = k;
+        self.active[b] = if self.intact[b] { k as f32 } else { 0.0 };
+    }
+    /// Breaks half-bond `b` of node `i`, for good.
+    pub fn break_half(&mut self, i: usize, b: usize) {
+        if self.intact[b] {
+            self.intact[b] = false;
+            self.active[b] = 0.0;
+            self.broken[i] += 1;
+        }
     }
     /// Damage of each node: broken bonds / initial bonds, in `[0, 1]` (0 for a node without bonds).
     pub fn damage(&self) -> Vec<Real> {

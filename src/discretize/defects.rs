@@ -157,8 +157,8 @@ pub fn apply_defects(
         }
         crossed.push(count);
     }
-    for (k, r) in bonds.stiffness.iter_mut().zip(&ratio) {
-        *k = base_stiffness * r;
+    for (b, r) in ratio.iter().enumerate() {
+        bonds.set_stiffness(b, base_stiffness * r);
     }
     crossed
 }

@@ -27,12 +27,21 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         offsets.push(neighbor.len() as u32);
     }
     let m = neighbor.len();
+    // Length classes: the distinct reference lengths, in increasing order.
+    let mut lengths: Vec<f64> = rest_len.clone();
+    lengths.sort_by(f64::total_cmp);
+    lengths.dedup();
+    assert!(lengths.len() <= 256, "more than 256 distinct bond lengths");
+    let len_class = rest_len.iter().map(|l| lengths.binary_search_by(|x| x.total_cmp(l)).expect("listed") as u8).collect();
     Bonds {
         offsets,
         neighbor,
         rest_len,
         stiffness: vec![stiffness; m],
         intact: vec![true; m],
+        active: vec![stiffness as f32; m],
+        len_class,
+        class_inv_len: lengths.iter().map(|l| 1.0 / l).collect(),
         max_stretch: vec![0.0; n],
         broken: vec![0; n],
     }

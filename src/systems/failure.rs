@@ -14,27 +14,18 @@ use crate::resources::{Clock, FailureStats};
 /// once). Both halves of a bond see bitwise-equal stretch, so they break in the same step.
 pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
     let mut broken_halves = 0u64;
-    let Bonds {
-        offsets,
-        neighbor,
-        rest_len,
-        intact,
-        max_stretch,
-        broken,
-        ..
-    } = bonds;
     for i in 0..pos.len() {
-        if max_stretch[i] <= s0 {
+        if bonds.max_stretch[i] <= s0 {
             continue;
         }
-        for b in offsets[i] as usize..offsets[i + 1] as usize {
-            if !intact[b] {
+        for b in bonds.row(i) {
+            if !bonds.intact[b] {
                 continue;
             }
-            let d = pos[neighbor[b] as usize] - pos[i];
-            if d.length() / rest_len[b] - 1.0 > s0 {
-                intact[b] = false;
-                broken[i] += 1;
+            let d = pos[bonds.neighbor[b] as usize] - pos[i];
+            // The same expression as the force pass, so the decision matches its stretch.
+            if d.length() * bonds.class_inv_len[bonds.len_class[b] as usize] - 1.0 > s0 {
+                bonds.break_half(i, b);
                 broken_halves += 1;
             }
         }

@@ -10,7 +10,8 @@ use crate::components::{Bonds, Nodes};
 use crate::math::{Real, Vector};
 
 /// Sets `force[i] = Σ_j k_ij · s_ij · (x_j − x_i)/|x_j − x_i|` over the intact bonds of `i`, with
-/// `s_ij = |x_j − x_i| / |ξ_ij| − 1`, and `max_stretch[i]` to the largest `s_ij`.
+/// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij`. The
+/// stiffness is read as `f32` (relative error 6e-8, far below every tolerance of the suite).
 /// Each task writes only its own node, so the result does not depend on the thread count; a
 /// bond's stretch is computed bit-identically from both ends (negation is exact).
 pub fn bond_forces(pos: &[Vector], bonds: &Bonds, force: &mut [Vector], max_stretch: &mut [Real]) {
@@ -18,14 +19,8 @@ pub fn bond_forces(pos: &[Vector], bonds: &Bonds, force: &mut [Vector], max_stre
     assert_eq!(force.len(), n);
     assert_eq!(max_stretch.len(), n);
     assert_eq!(bonds.offsets.len(), n + 1);
-    let Bonds {
-        offsets,
-        neighbor,
-        rest_len,
-        stiffness,
-        intact,
-        ..
-    } = bonds;
+    let Bonds { offsets, neighbor, active, len_class, class_inv_len, .. } = bonds;
+    let inv_len: &[Real] = class_inv_len;
     force
         .par_iter_mut()
         .zip(max_stretch.par_iter_mut())
@@ -35,15 +30,15 @@ pub fn bond_forces(pos: &[Vector], bonds: &Bonds, force: &mut [Vector], max_stre
             let xi = pos[i];
             let mut acc = Vector::ZERO;
             let mut top = Real::NEG_INFINITY;
-            for b in offsets[i] as usize..offsets[i + 1] as usize {
-                if !intact[b] {
-                    continue;
-                }
-                let d = pos[neighbor[b] as usize] - xi;
+            let row = offsets[i] as usize..offsets[i + 1] as usize;
+            for ((&j, &k), &c) in neighbor[row.clone()].iter().zip(&active[row.clone()]).zip(&len_class[row]) {
+                // Broken bonds have k = 0: no branch, no force, and no say in the max stretch.
+                let k = Real::from(k);
+                let d = pos[j as usize] - xi;
                 let len = d.length();
-                let s = len / rest_len[b] - 1.0;
-                top = top.max(s);
-                acc += d * (stiffness[b] * s / len);
+                let s = len * inv_len[c as usize] - 1.0;
+                top = if k > 0.0 { top.max(s) } else { top };
+                acc += d * (k * s / len);
             }
             *f = acc;
             *smax = top;
