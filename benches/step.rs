@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use perigrain::prelude::*;
-use perigrain::systems::forces::bond_forces;
+use perigrain::systems::forces::{bond_forces, bond_forces_csr};
 
 fn reference() -> Sim {
     let scene =
@@ -23,6 +23,7 @@ fn thread_counts() -> Vec<usize> {
 fn bench_forces(c: &mut Criterion) {
     let sim = reference();
     let (nodes, bonds) = sim.body();
+    let mut grid = bonds.grid.clone();
     let mut force = vec![Vector::ZERO; nodes.len()];
     let mut smax = vec![0.0; nodes.len()];
     let mut g = c.benchmark_group("bond_forces/256");
@@ -33,7 +34,10 @@ fn bench_forces(c: &mut Criterion) {
             .build()
             .unwrap();
         g.bench_function(format!("{n}_threads"), |b| {
-            pool.install(|| b.iter(|| bond_forces(&nodes.pos, bonds, &mut force, &mut smax)))
+            pool.install(|| b.iter(|| bond_forces(&nodes.pos, &mut grid, &mut force, &mut smax)))
+        });
+        g.bench_function(format!("csr_{n}_threads"), |b| {
+            pool.install(|| b.iter(|| bond_forces_csr(&nodes.pos, bonds, &mut force, &mut smax)))
         });
     }
     g.finish();

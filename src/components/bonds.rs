@@ -2,6 +2,7 @@
 
 use bevy_ecs::prelude::Component;
 
+use super::StencilBonds;
 use crate::math::Real;
 
 /// Half-bonds in CSR form: node `i` owns `offsets[i]..offsets[i + 1]`, and every bond appears once
@@ -19,11 +20,10 @@ pub struct Bonds {
     pub stiffness: Vec<Real>,
     /// Whether the bond still holds. Broken bonds never heal.
     pub intact: Vec<bool>,
-    /// What the force loop reads, 9 bytes per half-bond instead of 21: the stiffness as `f32`, zero
-    /// once the bond is broken (so the loop needs no branch), and the index of the bond's reference
-    /// length in `class_inv_len` (a grid has a handful of distinct bond lengths).
-    pub active: Vec<f32>,
-    /// Length class of each half-bond.
+    /// What the force loop reads: the same bonds on a padded grid (see [`StencilBonds`]).
+    pub grid: StencilBonds,
+    /// Index of each half-bond's reference length in `class_inv_len` (a grid has a handful of
+    /// distinct bond lengths), so failure computes the stretch exactly as the force loop does.
     pub len_class: Vec<u8>,
     /// `1/|ξ|` of each length class (1/m).
     pub class_inv_len: Vec<Real>,
@@ -53,13 +53,13 @@ impl Bonds {
     /// Sets the stiffness of half-bond `b` (and what the force loop reads).
     pub fn set_stiffness(&mut self, b: usize, k: Real) {
         self.stiffness[b] = k;
-        self.active[b] = if self.intact[b] { k as f32 } else { 0.0 };
+        self.grid.k[self.grid.k_index[b] as usize] = if self.intact[b] { k as f32 } else { 0.0 };
     }
     /// Breaks half-bond `b` of node `i`, for good.
     pub fn break_half(&mut self, i: usize, b: usize) {
         if self.intact[b] {
             self.intact[b] = false;
-            self.active[b] = 0.0;
+            self.grid.k[self.grid.k_index[b] as usize] = 0.0;
             self.broken[i] += 1;
         }
     }

@@ -6,9 +6,11 @@ mod defect;
 mod material;
 mod nodes;
 mod plate;
+mod stencil;
 
 pub use bonds::Bonds;
 pub use defect::Defect;
 pub use material::{ContactLaw, Material, Particle};
 pub use nodes::{Lattice, Nodes};
 pub use plate::{Measured, Plate, PlateForce};
+pub use stencil::StencilBonds;

@@ -1,28 +1,49 @@
-//! Bonds within the horizon, from the grid stencil, in CSR form from both ends.
+//! Bonds within the horizon, from the grid stencil: the CSR state of record (every bond from both
+//! ends) and its padded-grid mirror for the force loop.
 
-use crate::components::{Bonds, Lattice};
+use crate::components::{Bonds, Lattice, StencilBonds};
 
 /// Bonds of every node to the nodes at the `stencil` offsets that exist, each of stiffness
 /// `stiffness`. Rows are sorted by neighbour index, so the layout (and every sum over a row)
-/// is fixed by the lattice alone.
+/// is fixed by the lattice alone. With the row-major lattices of [`crate::discretize`] and the
+/// row-major stencil of [`crate::scene::stencil`], that is also the stencil's slot order, so the
+/// CSR and grid layouts sum a node's bonds in the same order.
 pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) -> Bonds {
     let n = lattice.cell.len();
+    let reach = stencil
+        .iter()
+        .map(|&(i, j)| i.abs().max(j.abs()))
+        .max()
+        .unwrap_or(0) as usize;
+    let pad = reach.max(1);
+    let width = lattice.size[0] + 2 * pad;
+    let rows = lattice.size[1] + 2 * pad;
+    let cells = width * rows;
+    let cell_of = |c: [i32; 2]| {
+        ((c[1] - lattice.min[1]) as usize + pad) * width + (c[0] - lattice.min[0]) as usize + pad
+    };
+
     let mut offsets = Vec::with_capacity(n + 1);
     let mut neighbor = Vec::with_capacity(n * stencil.len());
     let mut rest_len = Vec::with_capacity(n * stencil.len());
+    let mut k_index = Vec::with_capacity(n * stencil.len());
+    let mut k = vec![0.0f32; stencil.len() * cells];
     offsets.push(0u32);
-    let mut row: Vec<(u32, f64)> = Vec::with_capacity(stencil.len());
+    let mut row: Vec<(u32, f64, usize)> = Vec::with_capacity(stencil.len());
     for c in &lattice.cell {
         row.clear();
-        for &(di, dj) in stencil {
+        for (s, &(di, dj)) in stencil.iter().enumerate() {
             if let Some(j) = lattice.node_at(c[0] + di, c[1] + dj) {
-                row.push((j, f64::from(di * di + dj * dj).sqrt() * lattice.spacing));
+                row.push((j, f64::from(di * di + dj * dj).sqrt() * lattice.spacing, s));
             }
         }
-        row.sort_by_key(|&(j, _)| j);
-        for &(j, l) in &row {
+        row.sort_by_key(|&(j, _, _)| j);
+        for &(j, l, s) in &row {
             neighbor.push(j);
             rest_len.push(l);
+            let idx = s * cells + cell_of(*c);
+            k[idx] = stiffness as f32;
+            k_index.push(idx as u32);
         }
         offsets.push(neighbor.len() as u32);
     }
@@ -32,14 +53,66 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
     lengths.sort_by(f64::total_cmp);
     lengths.dedup();
     assert!(lengths.len() <= 256, "more than 256 distinct bond lengths");
-    let len_class = rest_len.iter().map(|l| lengths.binary_search_by(|x| x.total_cmp(l)).expect("listed") as u8).collect();
+    let len_class = rest_len
+        .iter()
+        .map(|l| {
+            lengths
+                .binary_search_by(|x| x.total_cmp(l))
+                .expect("listed") as u8
+        })
+        .collect();
+
+    // Ghost cells sit at their grid positions, so every cell position is finite and distinct.
+    let mut x = vec![0.0; cells];
+    let mut y = vec![0.0; cells];
+    for r in 0..rows {
+        for q in 0..width {
+            x[r * width + q] =
+                (q as f64 - pad as f64 + f64::from(lattice.min[0])) * lattice.spacing;
+            y[r * width + q] =
+                (r as f64 - pad as f64 + f64::from(lattice.min[1])) * lattice.spacing;
+        }
+    }
+    let mut row_span = vec![(0u32, 0u32); rows];
+    for c in &lattice.cell {
+        let cell = cell_of(*c);
+        let (r, q) = (cell / width, (cell % width) as u32);
+        let span = &mut row_span[r];
+        *span = if span.0 == span.1 {
+            (q, q + 1)
+        } else {
+            (span.0.min(q), span.1.max(q + 1))
+        };
+    }
+    let grid = StencilBonds {
+        width,
+        rows,
+        pad,
+        slot_offset: stencil
+            .iter()
+            .map(|&(di, dj)| dj as isize * width as isize + di as isize)
+            .collect(),
+        slot_inv_len: stencil
+            .iter()
+            .map(|&(di, dj)| 1.0 / (f64::from(di * di + dj * dj).sqrt() * lattice.spacing))
+            .collect(),
+        k,
+        cell_of_node: lattice.cell.iter().map(|c| cell_of(*c) as u32).collect(),
+        row_span,
+        k_index,
+        x,
+        y,
+        fx: vec![0.0; cells],
+        fy: vec![0.0; cells],
+        smax: vec![0.0; cells],
+    };
     Bonds {
         offsets,
         neighbor,
         rest_len,
         stiffness: vec![stiffness; m],
         intact: vec![true; m],
-        active: vec![stiffness as f32; m],
+        grid,
         len_class,
         class_inv_len: lengths.iter().map(|l| 1.0 / l).collect(),
         max_stretch: vec![0.0; n],
@@ -61,6 +134,30 @@ mod tests {
             for b in bonds.row(i) {
                 let j = bonds.neighbor[b] as usize;
                 assert!(bonds.row(j).any(|c| bonds.neighbor[c] as usize == i));
+            }
+        }
+    }
+
+    #[test]
+    fn grid_mirror_holds_exactly_the_csr_bonds() {
+        let lattice = disk_lattice(16, 0.5);
+        let st = stencil(3.015);
+        let bonds = build_bonds(&lattice, &st, 2.0);
+        let g = &bonds.grid;
+        assert_eq!(
+            g.k.iter().filter(|&&k| k != 0.0).count(),
+            bonds.neighbor.len()
+        );
+        for i in 0..bonds.node_count() {
+            let ci = g.cell_of_node[i] as usize;
+            assert!((g.x[ci] - f64::from(lattice.cell[i][0]) * 0.5).abs() < 1e-12);
+            for b in bonds.row(i) {
+                let idx = g.k_index[b] as usize;
+                let (s, c) = (idx / g.cells(), idx % g.cells());
+                assert_eq!(c, ci);
+                let j = (ci as isize + g.slot_offset[s]) as usize;
+                assert_eq!(j, g.cell_of_node[bonds.neighbor[b] as usize] as usize);
+                assert!((g.slot_inv_len[s] * bonds.rest_len[b] - 1.0).abs() < 1e-14);
             }
         }
     }

@@ -1,0 +1,52 @@
+//! The force loop's layout of a grid body's bonds.
+
+use crate::math::Real;
+
+/// The bonds of a body meshed by a square grid, laid out for the force loop: nodes are copied
+/// into a rectangular grid padded by the horizon (cells outside the body are ghosts that never
+/// move), so the neighbour in stencil slot `s` of cell `c` is always cell `c + offset[s]` and a
+/// bond needs no neighbour index, only its stiffness. Stiffnesses are stored slot-major
+/// (`k[s · cells + c]`, `f32`, zero for a ghost or broken bond), so the loop over a grid row for one
+/// slot streams contiguous memory and vectorizes: 4 bytes per half-bond instead of 21.
+///
+/// The CSR [`Bonds`](super::Bonds) stays the bond state of record; this is its mirror, updated by
+/// [`Bonds::set_stiffness`](super::Bonds::set_stiffness) and [`Bonds::break_half`](super::Bonds::break_half).
+#[derive(Debug, Clone, Default)]
+pub struct StencilBonds {
+    /// Cells per padded row.
+    pub width: usize,
+    /// Padded rows.
+    pub rows: usize,
+    /// Padding (cells) on every side: at least the stencil's reach.
+    pub pad: usize,
+    /// Cell offset of each stencil slot.
+    pub slot_offset: Vec<isize>,
+    /// `1/|ξ|` of each slot (1/m).
+    pub slot_inv_len: Vec<Real>,
+    /// Stiffness per slot and cell, slot-major (N per unit stretch).
+    pub k: Vec<f32>,
+    /// Cell of each node.
+    pub cell_of_node: Vec<u32>,
+    /// Columns `[first, last + 1)` of each padded row that hold nodes (empty for ghost rows):
+    /// the loop skips the ghosts outside them.
+    pub row_span: Vec<(u32, u32)>,
+    /// Index into `k` of each CSR half-bond.
+    pub k_index: Vec<u32>,
+    /// Scratch: cell positions (ghosts keep their reference position).
+    pub x: Vec<Real>,
+    /// Scratch: cell positions.
+    pub y: Vec<Real>,
+    /// Scratch: cell forces.
+    pub fx: Vec<Real>,
+    /// Scratch: cell forces.
+    pub fy: Vec<Real>,
+    /// Scratch: largest stretch of each cell's intact bonds.
+    pub smax: Vec<Real>,
+}
+
+impl StencilBonds {
+    /// Cells of the padded grid.
+    pub fn cells(&self) -> usize {
+        self.width * self.rows
+    }
+}
