@@ -15,7 +15,9 @@ pub mod output;
 pub mod resources;
 pub mod scene;
 pub mod sim;
+pub mod study;
 pub mod systems;
+pub mod validation;
 
 /// The names most users of the library need.
 pub mod prelude {

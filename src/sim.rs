@@ -123,6 +123,8 @@ impl Sim {
         };
         CorePlugin.build(&mut sim);
         crate::loading::plates::PlatesPlugin.build(&mut sim);
+        crate::loading::tension::TensionPlugin.build(&mut sim);
+        crate::loading::pulse::PulsePlugin.build(&mut sim);
         crate::scene::spawn(&mut sim.world, scene, &sim.derived);
         Ok(sim)
     }

@@ -33,15 +33,29 @@ fn node_and_bond_counts_are_what_the_grid_and_horizon_give() {
     assert_eq!(bonds.bond_count(), pairs);
 }
 
-/// (displacement, mean plate force) samples up to the first bond failure.
+/// (diametral compression of the disk, mean plate force) samples up to the first bond failure.
+/// The compression is the closing of the top and bottom nodes, not the plate travel: the soft
+/// contact (a cushion) adds its own, nonlinear, compression to the plate travel.
 fn elastic_curve(scene: &Scene) -> Vec<(f64, f64)> {
     let mut sim = Sim::from_scene(scene).unwrap();
+    let (top, bottom) = {
+        let (nodes, _) = sim.body();
+        let by_y = |a: &usize, b: &usize| nodes.ref_pos[*a].y.total_cmp(&nodes.ref_pos[*b].y);
+        (
+            (0..nodes.len()).max_by(by_y).unwrap(),
+            (0..nodes.len()).min_by(by_y).unwrap(),
+        )
+    };
     let mut out = Vec::new();
     while sim.world.resource::<FailureStats>().broken_total == 0 && sim.ended().is_none() {
         sim.step();
-        let r = sim.world.resource::<Recorder>();
-        if let Some(s) = r.samples.last().filter(|s| s.step == sim.clock().step) {
-            out.push((s.displacement, 0.5 * (s.force + s.reaction)));
+        if sim.clock().step % 10 == 0 {
+            let r = sim.world.resource::<Recorder>();
+            let s = *r.samples.last().unwrap();
+            let (nodes, _) = sim.body();
+            let closing = (nodes.ref_pos[top].y - nodes.pos[top].y)
+                - (nodes.ref_pos[bottom].y - nodes.pos[bottom].y);
+            out.push((closing, 0.5 * (s.force + s.reaction)));
         }
     }
     assert!(

@@ -20,12 +20,21 @@ fn peak(scene: &Scene) -> (f64, u64) {
 fn halving_the_plate_speed_changes_the_peak_force_by_under_3_percent() {
     let mut scene = common::shipped_scene("brazilian_intact.ron");
     if let Ok(n) = std::env::var("PERIGRAIN_QS_NPD") {
-        let Body::Disk { nodes_per_diameter, .. } = &mut scene.body;
+        let Body::Disk {
+            nodes_per_diameter, ..
+        } = &mut scene.body
+        else {
+            panic!("brazilian_intact.ron has a disk")
+        };
         *nodes_per_diameter = n.parse().unwrap();
     }
-    let Loading::Brazilian { plate_speed } = scene.loading;
+    let Loading::Brazilian { plate_speed } = scene.loading else {
+        panic!("brazilian_intact.ron is a Brazilian test")
+    };
     let (fast, fast_steps) = peak(&scene);
-    scene.loading = Loading::Brazilian { plate_speed: plate_speed / 2.0 };
+    scene.loading = Loading::Brazilian {
+        plate_speed: plate_speed / 2.0,
+    };
     let (slow, slow_steps) = peak(&scene);
     let change = (fast - slow).abs() / slow;
     eprintln!(
@@ -33,5 +42,9 @@ fn halving_the_plate_speed_changes_the_peak_force_by_under_3_percent() {
          ({slow_steps} steps); change {:.2}%",
         100.0 * change
     );
-    assert!(change < 0.03, "halving the speed changed the peak by {:.2}%", 100.0 * change);
+    assert!(
+        change < 0.03,
+        "halving the speed changed the peak by {:.2}%",
+        100.0 * change
+    );
 }

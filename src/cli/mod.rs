@@ -2,7 +2,10 @@
 //! become one message and exit status 2 (bad input) or 1 (a run that failed).
 
 mod check;
+mod report;
 mod run;
+mod study;
+mod validate;
 
 use std::path::PathBuf;
 
@@ -30,6 +33,12 @@ enum Command {
         /// Scene file (RON).
         scene: PathBuf,
     },
+    /// Run (or resume) a parametric study: every test's row in DIR/tests.csv, then the report.
+    Study(study::StudyArgs),
+    /// Merge study folders (shards) and remake the fits, figures and report.
+    Report(report::ReportArgs),
+    /// Run the verification suite: measured vs expected for nine cases, validation.json and plots.
+    Validate(validate::ValidateArgs),
 }
 
 /// Exit status of bad input (scene errors, bad arguments).
@@ -62,6 +71,9 @@ pub fn main() -> i32 {
     let result = match command {
         Command::Run(args) => run::run(&args),
         Command::Check { scene } => check::check(&scene),
+        Command::Study(args) => study::study(&args),
+        Command::Report(args) => report::report(&args),
+        Command::Validate(args) => validate::validate(&args),
     };
     match result {
         Ok(code) => code,

@@ -20,6 +20,18 @@ pub fn disk_lattice(nodes_per_diameter: u32, spacing: f64) -> Lattice {
     lattice_from_cells(cell, spacing)
 }
 
+/// The grid cells of a rectangle of `columns × rows` nodes, row by row: `i` from `−(columns/2)` to
+/// `columns − 1 − columns/2` (integer division), likewise `j`, so the node set is centred on the
+/// origin when both counts are odd.
+pub fn rect_lattice(columns: u32, rows: u32, spacing: f64) -> Lattice {
+    let (nx, ny) = (columns as i32, rows as i32);
+    let (i0, j0) = (-(nx / 2), -(ny / 2));
+    let cell = (j0..j0 + ny)
+        .flat_map(|j| (i0..i0 + nx).map(move |i| [i, j]))
+        .collect();
+    lattice_from_cells(cell, spacing)
+}
+
 /// A lattice over the given cells (in the order given).
 pub fn lattice_from_cells(cell: Vec<[i32; 2]>, spacing: f64) -> Lattice {
     let min = [
@@ -55,6 +67,15 @@ mod tests {
     fn reference_disk_has_the_lammps_node_count() {
         // The LAMMPS input of shared/peers/lammps creates 51 433 atoms for n = 256.
         assert_eq!(disk_lattice(256, 1.0).cell.len(), 51_433);
+    }
+
+    #[test]
+    fn rectangle_is_row_major_and_centred() {
+        let l = rect_lattice(5, 3, 1.0);
+        assert_eq!(l.cell.len(), 15);
+        assert_eq!(l.cell[0], [-2, -1]);
+        assert_eq!(l.cell[1], [-1, -1]);
+        assert_eq!(l.cell[14], [2, 1]);
     }
 
     #[test]

@@ -2,3 +2,5 @@
 //! (and to `Contact` where it touches), and one spawn function called from the scene's match arm.
 
 pub mod plates;
+pub mod pulse;
+pub mod tension;

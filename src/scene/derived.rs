@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use super::{Body, Fracture, Loading, Scene, TimeStepSpec};
+use super::{EdgeWeights, Fracture, Loading, Micromodulus, Scene, TimeStepSpec};
 
 /// Poisson's ratio of 2D bond-based PD with central forces.
 pub const POISSON_RATIO: f64 = 1.0 / 3.0;
@@ -15,8 +15,13 @@ pub struct Derived {
     pub spacing: f64,
     /// Horizon `h` (m).
     pub horizon: f64,
-    /// Micromodulus `c = 9E/(πh³)` (N/m⁶ per unit thickness).
+    /// Micromodulus `c` (N/m⁶ per unit thickness): `9E/(πh³)`, times `E/E_family` when the scene
+    /// asks for [`Micromodulus::Calibrated`].
     pub micromodulus: f64,
+    /// The analytic micromodulus `9E/(πh³)`, whichever the scene uses.
+    pub analytic_micromodulus: f64,
+    /// Elastic constants of the discrete family under the analytic `c`, relative to the continuum.
+    pub family: FamilyElasticity,
     /// Bond stiffness `k = c·dx⁴` of an undamaged bond (N per unit stretch).
     pub bond_stiffness: f64,
     /// Critical stretch `s0`.
@@ -52,18 +57,23 @@ impl Derived {
     /// Computes the derived quantities. Assumes the scene's values are individually in range
     /// (checked by [`Scene::validate`]).
     pub fn new(scene: &Scene) -> Derived {
-        let Body::Disk { diameter, .. } = scene.body;
+        let diameter = scene.body.size();
         let dx = scene.body.spacing();
         let hf = scene.body.horizon_factor();
         let h = hf * dx;
         let e = scene.material.youngs_modulus;
         let rho = scene.material.density;
-        let c = 9.0 * e / (PI * h.powi(3));
+        let analytic_c = 9.0 * e / (PI * h.powi(3));
+        let stencil = stencil(hf);
+        let family = FamilyElasticity::new(&stencil, hf, scene.material.edge_weights);
+        let c = match scene.material.micromodulus {
+            Micromodulus::Analytic => analytic_c,
+            Micromodulus::Calibrated => analytic_c / family.youngs_modulus_ratio,
+        };
         let (s0, g) = match scene.material.fracture {
             Fracture::Energy(g) => ((4.0 * PI * g / (9.0 * e * h)).sqrt(), g),
             Fracture::CriticalStretch(s0) => (s0, 9.0 * e * h * s0 * s0 / (4.0 * PI)),
         };
-        let stencil = stencil(hf);
         let k = c * dx.powi(4);
         let m = rho * dx * dx;
         // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|);
@@ -72,7 +82,9 @@ impl Derived {
             .iter()
             .map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx))
             .sum();
-        let kc = scene.contact.stiffness * e;
+        // A foundation modulus `K = stiffness·E/D` (N/m² per unit thickness): a node's spring is
+        // `K·dx`, so the contact arc under a given force does not depend on the resolution.
+        let kc = scene.contact.stiffness * e * dx / scene.body.size();
         let dt_critical = (2.0 * m / (spring_sum + kc)).sqrt();
         let dt = match scene.time_step {
             TimeStepSpec::Auto { safety } => safety * dt_critical,
@@ -83,11 +95,16 @@ impl Derived {
         let omega0 = PI * bar / diameter;
         let loading_time = match scene.loading {
             Loading::Brazilian { plate_speed } => Some(diameter * s0 / plate_speed),
+            // Each grip moves at `grip_speed`: the strain reaches s0 after s0·L/(2v).
+            Loading::Tension { grip_speed, .. } => Some(diameter * s0 / (2.0 * grip_speed)),
+            Loading::Pulse { .. } => None,
         };
         Derived {
             spacing: dx,
             horizon: h,
             micromodulus: c,
+            analytic_micromodulus: analytic_c,
+            family,
             bond_stiffness: k,
             critical_stretch: s0,
             fracture_energy: g,
@@ -102,6 +119,64 @@ impl Derived {
             damping: 2.0 * scene.damping.ratio * omega0,
             transit_time: diameter / wave,
             loading_time,
+        }
+    }
+}
+
+/// Elastic constants of a square-grid family under the analytic micromodulus `c = 9E/(πh³)`, in
+/// units of their continuum values, from the quadrature of the virial stress over the stencil
+/// for a uniform strain: `C11 = (c/2)·Σ_j w_j|ξ_j|cos⁴θ_j·dx²` (continuum `9E/8`),
+/// `C12 = (c/2)·Σ_j w_j|ξ_j|cos²θ_j sin²θ_j·dx²` (continuum `3E/8`), and in uniaxial stress along a
+/// grid axis `E_family = C11 − C12²/C11`, `ν_family = C12/C11`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FamilyElasticity {
+    /// `C11` over its continuum value `9E/8` (uniaxial strain along a grid axis).
+    pub c11_ratio: f64,
+    /// `C12` over its continuum value `3E/8`.
+    pub c12_ratio: f64,
+    /// `E_family / E` (uniaxial stress along a grid axis).
+    pub youngs_modulus_ratio: f64,
+    /// `ν_family = C12/C11` (1/3 in the continuum).
+    pub poisson_ratio: f64,
+    /// Anisotropy `(C11 − C12)/(2·C66)` with `C66 = C12` (central forces): 1 if isotropic.
+    pub anisotropy: f64,
+}
+
+impl FamilyElasticity {
+    /// The constants of the family of `stencil` at `horizon_factor` with `weights`.
+    pub fn new(stencil: &[(i32, i32)], horizon_factor: f64, weights: EdgeWeights) -> Self {
+        let (mut s4, mut s22) = (0.0, 0.0);
+        for &(i, j) in stencil {
+            let l = f64::from(i * i + j * j).sqrt();
+            let w = edge_weight(l, horizon_factor, weights);
+            let (c, s) = (f64::from(i) / l, f64::from(j) / l);
+            s4 += w * l * c.powi(4);
+            s22 += w * l * c * c * s * s;
+        }
+        // In units of E with c = 9E/(πh³), dx = 1: C = (c/2)·S = 9/(2πh³)·S.
+        let k = 9.0 / (2.0 * PI * horizon_factor.powi(3));
+        let (c11, c12) = (k * s4, k * s22);
+        FamilyElasticity {
+            c11_ratio: c11 / (9.0 / 8.0),
+            c12_ratio: c12 / (3.0 / 8.0),
+            youngs_modulus_ratio: c11 - c12 * c12 / c11,
+            poisson_ratio: c12 / c11,
+            anisotropy: (c11 - c12) / (2.0 * c12),
+        }
+    }
+}
+
+/// The weight of a bond of length `length` (in spacings) at `horizon_factor` (see
+/// [`EdgeWeights`]).
+pub fn edge_weight(length: f64, horizon_factor: f64, weights: EdgeWeights) -> f64 {
+    match weights {
+        EdgeWeights::None => 1.0,
+        EdgeWeights::Linear => {
+            if (length - horizon_factor).abs() <= 0.5 {
+                (horizon_factor + 0.5 - length).clamp(0.0, 1.0)
+            } else {
+                1.0
+            }
         }
     }
 }
@@ -131,5 +206,15 @@ mod tests {
         // r² ∈ {1, 2, 4, 5, 8, 9} within 3.015²: 4 + 4 + 4 + 8 + 4 + 4.
         assert_eq!(stencil(3.015).len(), 28);
         assert_eq!(stencil(1.0).len(), 4);
+    }
+
+    #[test]
+    fn family_of_the_reference_horizon_is_stiffer_than_the_continuum() {
+        // Quadrature of the 28-member family (hand sums in docs/VERIFICATION.md): C11 3.7% and
+        // E 4.9% above the continuum, ν = 0.318.
+        let f = FamilyElasticity::new(&stencil(3.015), 3.015, EdgeWeights::None);
+        assert!((f.c11_ratio - 1.0371).abs() < 1e-3, "{f:?}");
+        assert!((f.youngs_modulus_ratio - 1.0486).abs() < 1e-3, "{f:?}");
+        assert!((f.poisson_ratio - 0.3182).abs() < 1e-3, "{f:?}");
     }
 }

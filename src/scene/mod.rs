@@ -8,7 +8,7 @@ mod spawn;
 mod types;
 mod validate;
 
-pub use derived::{Derived, POISSON_RATIO, stencil};
+pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
 pub use error::SceneError;
 pub use load::{from_str, load};
 pub use spawn::spawn;

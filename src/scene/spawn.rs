@@ -3,37 +3,105 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{Body, Derived, Loading, Scene};
-use crate::components::{ContactLaw, Defect, Material, Nodes, Particle};
-use crate::discretize::{apply_defects, build_bonds, disk_lattice, sample_defects};
+use super::{Body, Derived, EdgeWeights, Loading, Scene, edge_weight};
+use crate::components::{
+    ContactLaw, Defect, Material, Measured, Nodes, Particle, Plate, PlateForce,
+};
+use crate::discretize::{
+    Segment, apply_defects, build_bonds, disk_lattice, rect_lattice, sample_defects,
+};
 use crate::loading::plates::spawn_brazilian;
+use crate::loading::pulse::{PlaneWave, pulse_velocity};
+use crate::loading::tension::spawn_tension;
 use crate::math::Vector;
 use crate::resources::{Clock, Damping, EndCondition, FailureStats, Recorder, RunSeed, Status};
 
+/// Rotates `v` by the angle whose cosine and sine are `cs`.
+fn rotate(v: Vector, cs: (f64, f64)) -> Vector {
+    Vector::new(cs.0 * v.x - cs.1 * v.y, cs.1 * v.x + cs.0 * v.y)
+}
+
 /// Spawns everything `scene` describes into `world`; returns the body entity.
+///
+/// With a grid rotation `θ` the bonds are built and the defects applied in the grid's frame (the
+/// defects rotated by `−θ` into it; crossing is invariant under rotation), then the nodes are
+/// rotated by `θ` into the frame of the plates and defects.
 pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
-    let Body::Disk {
-        diameter,
-        nodes_per_diameter,
-        ..
-    } = scene.body;
-    let lattice = disk_lattice(nodes_per_diameter, d.spacing);
+    let diameter = scene.body.size();
+    let lattice = match scene.body {
+        Body::Disk {
+            nodes_per_diameter, ..
+        } => disk_lattice(nodes_per_diameter, d.spacing),
+        Body::Rect { .. } => {
+            let (nx, ny) = scene.body.rect_cells().expect("a rectangle");
+            rect_lattice(nx, ny, d.spacing)
+        }
+    };
     let ref_pos: Vec<Vector> = lattice
         .cell
         .iter()
         .map(|c| Vector::new(f64::from(c[0]), f64::from(c[1])) * d.spacing)
         .collect();
-    let nodes = Nodes::at_rest(ref_pos, d.node_mass);
+    let mut nodes = Nodes::at_rest(ref_pos, d.node_mass);
     let mut bonds = build_bonds(&lattice, &d.stencil, d.bond_stiffness);
     let segments = sample_defects(&scene.defects, diameter, scene.seed);
+    let theta = scene.body.grid_rotation();
+    let cs = (theta.cos(), theta.sin());
+    let in_grid_frame: Vec<Segment> = segments
+        .iter()
+        .map(|s| Segment {
+            a: rotate(s.a, (cs.0, -cs.1)),
+            b: rotate(s.b, (cs.0, -cs.1)),
+            modulus_ratio: s.modulus_ratio,
+        })
+        .collect();
     let crossed = apply_defects(
-        &segments,
+        &in_grid_frame,
         &nodes,
         &lattice,
         d.horizon,
         &mut bonds,
         d.bond_stiffness,
     );
+    if scene.material.edge_weights != EdgeWeights::None {
+        let hf = scene.body.horizon_factor();
+        for b in 0..bonds.neighbor.len() {
+            let w = edge_weight(
+                bonds.rest_len[b] / d.spacing,
+                hf,
+                scene.material.edge_weights,
+            );
+            if w != 1.0 {
+                let k = bonds.stiffness[b] * w;
+                bonds.set_stiffness(b, k);
+            }
+        }
+    }
+    if theta != 0.0 {
+        for x in &mut nodes.ref_pos {
+            *x = rotate(*x, cs);
+        }
+        nodes.pos.clone_from(&nodes.ref_pos);
+    }
+    if let Loading::Pulse {
+        velocity,
+        width,
+        centre,
+        ..
+    } = scene.loading
+    {
+        for (v, x) in nodes.vel.iter_mut().zip(&nodes.ref_pos) {
+            *v = pulse_velocity(*x, velocity, width, centre);
+        }
+    }
+    let (ymin, ymax) = nodes
+        .ref_pos
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.y), hi.max(p.y))
+        });
+    let tension_ref =
+        matches!(scene.loading, Loading::Tension { .. }).then(|| nodes.ref_pos.clone());
 
     let material = Material {
         youngs_modulus: scene.material.youngs_modulus,
@@ -74,7 +142,30 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         });
     }
     match scene.loading {
-        Loading::Brazilian { plate_speed } => spawn_brazilian(world, &loading_lattice, plate_speed),
+        Loading::Brazilian { plate_speed } if theta == 0.0 => {
+            spawn_brazilian(world, &loading_lattice, plate_speed)
+        }
+        Loading::Brazilian { plate_speed } => {
+            spawn_plates_at(world, ymin, ymax, d.spacing, plate_speed)
+        }
+        Loading::Tension {
+            grip_speed,
+            grip_length,
+            hold_at,
+        } => spawn_tension(
+            world,
+            body,
+            tension_ref.as_deref().unwrap_or_default(),
+            d.spacing,
+            grip_speed,
+            grip_length,
+            hold_at,
+        ),
+        Loading::Pulse { plane_wave, .. } => {
+            if plane_wave {
+                world.insert_resource(PlaneWave);
+            }
+        }
     }
 
     world.insert_resource(Clock {
@@ -96,4 +187,22 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         ..Default::default()
     });
     body
+}
+
+/// The plates of a Brazilian test on a body whose nodes span `ymin..=ymax` (m): what
+/// [`spawn_brazilian`] does for a rotated grid, whose outermost nodes are not on a grid row.
+fn spawn_plates_at(world: &mut World, ymin: f64, ymax: f64, dx: f64, plate_speed: f64) {
+    let mut upper = Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0));
+    upper.velocity = Vector::new(0.0, -plate_speed);
+    world.spawn((
+        upper,
+        PlateForce::default(),
+        Measured,
+        Name::new("top plate"),
+    ));
+    world.spawn((
+        Plate::new(Vector::new(0.0, ymin - 0.5 * dx), Vector::new(0.0, 1.0)),
+        PlateForce::default(),
+        Name::new("bottom plate"),
+    ));
 }

@@ -63,6 +63,27 @@ pub enum Body {
         /// Horizon `h` in units of the grid spacing (default 3.015: 28 bonds per interior node).
         #[serde(default = "default_horizon_factor")]
         horizon_factor: f64,
+        /// Angle (degrees, counter-clockwise) of the grid relative to the plates and the defects
+        /// (default 0). The node set is the grid's disk rotated about the centre, so a rotation
+        /// turns the loading direction relative to the grid and leaves the sample (disk, defects,
+        /// plates) where it is: the grid-orientation check of the verification suite.
+        #[serde(default)]
+        grid_rotation: f64,
+    },
+    /// A rectangle centred on the origin, meshed by a square grid of spacing `spacing`: one node per
+    /// `spacing²` cell, `width/spacing` columns and `height/spacing` rows (both whole numbers), at
+    /// integer multiples of the spacing (so exactly centred when both counts are odd). For the
+    /// tension and wave tests of the verification suite.
+    Rect {
+        /// Extent along x (m).
+        width: f64,
+        /// Extent along y (m).
+        height: f64,
+        /// Grid spacing `dx` (m).
+        spacing: f64,
+        /// Horizon `h` in units of the grid spacing (default 3.015).
+        #[serde(default = "default_horizon_factor")]
+        horizon_factor: f64,
     },
 }
 
@@ -79,18 +100,46 @@ impl Body {
                 nodes_per_diameter,
                 ..
             } => diameter / f64::from(*nodes_per_diameter),
+            Body::Rect { spacing, .. } => *spacing,
         }
     }
     /// The horizon factor `h / dx`.
     pub fn horizon_factor(&self) -> f64 {
         match self {
-            Body::Disk { horizon_factor, .. } => *horizon_factor,
+            Body::Disk { horizon_factor, .. } | Body::Rect { horizon_factor, .. } => {
+                *horizon_factor
+            }
         }
     }
-    /// A characteristic size (m): the disk's diameter.
+    /// A characteristic size (m): the disk's diameter, the rectangle's longer side. It sets the
+    /// damping's reference frequency, the wave transit time and the side of the square that a
+    /// random defect population is drawn in.
     pub fn size(&self) -> f64 {
         match self {
             Body::Disk { diameter, .. } => *diameter,
+            Body::Rect { width, height, .. } => width.max(*height),
+        }
+    }
+    /// The grid's rotation relative to the loading (radians; 0 for a rectangle).
+    pub fn grid_rotation(&self) -> f64 {
+        match self {
+            Body::Disk { grid_rotation, .. } => grid_rotation.to_radians(),
+            Body::Rect { .. } => 0.0,
+        }
+    }
+    /// Grid columns and rows of a rectangle (`None` for a disk).
+    pub fn rect_cells(&self) -> Option<(u32, u32)> {
+        match self {
+            Body::Rect {
+                width,
+                height,
+                spacing,
+                ..
+            } => Some((
+                (width / spacing).round() as u32,
+                (height / spacing).round() as u32,
+            )),
+            Body::Disk { .. } => None,
         }
     }
 }
@@ -105,6 +154,44 @@ pub struct MaterialSpec {
     pub density: f64,
     /// Bond failure: from a fracture energy or a critical stretch.
     pub fracture: Fracture,
+    /// How the micromodulus `c` is set from `E` (default `Analytic`).
+    #[serde(default)]
+    pub micromodulus: Micromodulus,
+    /// Weights of the bonds near the horizon's edge (default `None`: every bond within the horizon
+    /// has full weight).
+    #[serde(default)]
+    pub edge_weights: EdgeWeights,
+}
+
+/// How the micromodulus `c` follows from Young's modulus.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum Micromodulus {
+    /// The continuum value `c = 9E/(πh³)` (METHOD.md §1), the engine's default. On a square grid
+    /// with `h = 3.015·dx` the discrete family then has a Young's modulus 4.9% above `E` (a
+    /// quadrature error of the family, see docs/VERIFICATION.md).
+    #[default]
+    Analytic,
+    /// `c = 9E/(πh³) · E/E_family`, with `E_family` the Young's modulus (uniaxial stress along a
+    /// grid axis) that the analytic `c` gives on the discrete family, computed from the stencil
+    /// (and the edge weights): `C11 = (c/2)·Σ_j w_j|ξ_j|cos⁴θ_j·dx²`, `C12 = (c/2)·Σ_j
+    /// w_j|ξ_j|cos²θ_j sin²θ_j·dx²`, `E_family = C11 − C12²/C11`. The bulk of a grid body then has
+    /// the input `E` along the grid axes; the fracture energy of `Fracture::Energy` is still turned
+    /// into `s0` by the continuum formula.
+    Calibrated,
+}
+
+/// Weights of the bonds whose length is near the horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum EdgeWeights {
+    /// Full weight for every bond within the horizon (the engine's default).
+    #[default]
+    None,
+    /// The partial-volume weight of LAMMPS's `peri/pmb` (Parks et al. 2008): a bond of length `ℓ`
+    /// with `|ℓ − h| ≤ dx/2` gets `(h + dx/2 − ℓ)/dx`. With it the engine solves the same discrete
+    /// equations as LAMMPS on a one-layer slab (`tests/peers/`).
+    Linear,
 }
 
 /// How the critical stretch `s0` is set; `G = 9 E h s0² / (4π)` ties the two.
@@ -174,14 +261,46 @@ pub enum Loading {
         /// Speed of the top plate (m/s).
         plate_speed: f64,
     },
+    /// Uniaxial tension between two grips (`loading::tension`): the nodes within `grip_length` of
+    /// each end along x are held at their reference x plus a prescribed travel, the right grip
+    /// moving at `+grip_speed`, the left one at `−grip_speed`; their y is free (frictionless grips,
+    /// so the part between them is in uniaxial stress). The measured force is the bond force the
+    /// right grip holds, the reaction the left one's.
+    Tension {
+        /// Speed of each grip (m/s).
+        grip_speed: f64,
+        /// Length of each grip along x (m), at least one spacing.
+        grip_length: f64,
+        /// Travel of each grip (m) at which both stop and hold; `None` (default): they never stop.
+        #[serde(default)]
+        hold_at: Option<f64>,
+    },
+    /// No loader: an initial velocity pulse `v_x = velocity·exp(−((x − centre)/width)²)` and free
+    /// motion (`loading::pulse`), for wave-speed and energy checks.
+    Pulse {
+        /// Peak initial velocity along x (m/s).
+        velocity: f64,
+        /// Gaussian half-width `w` of the pulse (m).
+        width: f64,
+        /// x of the pulse's centre (m).
+        centre: f64,
+        /// Hold every node at its reference y (default false): a plane wave in uniaxial strain, as
+        /// in a sheet much wider than the pulse, instead of a strip with free sides.
+        #[serde(default)]
+        plane_wave: bool,
+    },
 }
 
 /// Penalty contact with regularized Coulomb friction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
-    /// Normal penalty stiffness per node in units of `E × thickness` (N/m per m); default 1, about
-    /// the stiffness a bulk node feels from its own bonds.
+    /// Normal penalty stiffness as a foundation modulus `K` in units of `E/D` (`D` the body's
+    /// size): each node in contact is a spring of stiffness `K·dx`, so a given value gives the same
+    /// contact arc at every resolution. The default 0.5 makes the plates act like the cushions or
+    /// curved jaws of a real Brazilian test: the load spreads over an arc of about ±10° at failure,
+    /// and the disk splits from its centre instead of being crushed at a point contact (stiff
+    /// contacts, ≳ 4, crush the contact zone at a fifth of the splitting load; README).
     #[serde(default = "default_contact_stiffness")]
     pub stiffness: f64,
     /// Coulomb friction coefficient `μ` (default 0.5).
@@ -194,7 +313,7 @@ pub struct ContactSpec {
 }
 
 fn default_contact_stiffness() -> f64 {
-    1.0
+    0.5
 }
 fn default_friction() -> f64 {
     0.5

@@ -89,18 +89,58 @@ impl Scene {
                 ),
             ));
         }
-        let Body::Disk {
-            diameter,
-            nodes_per_diameter,
-            horizon_factor,
-        } = self.body;
-        positive("body.diameter", diameter)?;
-        if !(4..=20_000).contains(&nodes_per_diameter) {
-            return Err(bad(
-                "body.nodes_per_diameter",
-                format!("expected 4 to 20000, got {nodes_per_diameter}"),
-            ));
-        }
+        let (diameter, nodes_per_diameter, horizon_factor) = match self.body {
+            Body::Disk {
+                diameter,
+                nodes_per_diameter,
+                horizon_factor,
+                grid_rotation,
+            } => {
+                positive("body.diameter", diameter)?;
+                if !(4..=20_000).contains(&nodes_per_diameter) {
+                    return Err(bad(
+                        "body.nodes_per_diameter",
+                        format!("expected 4 to 20000, got {nodes_per_diameter}"),
+                    ));
+                }
+                if !(grid_rotation.is_finite() && grid_rotation.abs() <= 360.0) {
+                    return Err(bad(
+                        "body.grid_rotation",
+                        format!("expected an angle in degrees within ±360, got {grid_rotation}"),
+                    ));
+                }
+                (diameter, nodes_per_diameter, horizon_factor)
+            }
+            Body::Rect {
+                width,
+                height,
+                spacing,
+                horizon_factor,
+            } => {
+                positive("body.width", width)?;
+                positive("body.height", height)?;
+                positive("body.spacing", spacing)?;
+                for (field, side) in [("body.width", width), ("body.height", height)] {
+                    let n = side / spacing;
+                    if !(n.is_finite() && (4.0..=20_000.5).contains(&n))
+                        || (n - n.round()).abs() > 1e-6 * n
+                    {
+                        return Err(bad(
+                            field,
+                            format!(
+                                "expected a whole number of spacings from 4 to 20000, got {side:e} m = {n} spacings of {spacing:e} m"
+                            ),
+                        ));
+                    }
+                }
+                // The node count of the equivalent square, for the memory estimate below.
+                let (nx, ny) = self.body.rect_cells().expect("a rectangle");
+                let equivalent = (f64::from(nx) * f64::from(ny) / std::f64::consts::FRAC_PI_4)
+                    .sqrt()
+                    .ceil() as u32;
+                (width.max(height), equivalent, horizon_factor)
+            }
+        };
         if !(horizon_factor.is_finite() && (1.0..=10.0).contains(&horizon_factor)) {
             return Err(bad(
                 "body.horizon_factor",
@@ -170,6 +210,52 @@ impl Scene {
             Loading::Brazilian { plate_speed } => {
                 positive("loading.Brazilian.plate_speed", plate_speed)?
             }
+            Loading::Tension {
+                grip_speed,
+                grip_length,
+                hold_at,
+            } => {
+                let Body::Rect { width, spacing, .. } = self.body else {
+                    return Err(bad(
+                        "loading.Tension",
+                        "a tension test needs a `Rect` body (grips at both ends along x)",
+                    ));
+                };
+                positive("loading.Tension.grip_speed", grip_speed)?;
+                positive("loading.Tension.grip_length", grip_length)?;
+                if grip_length < spacing * (1.0 - 1e-9) || 2.0 * grip_length > 0.5 * width {
+                    return Err(bad(
+                        "loading.Tension.grip_length",
+                        format!(
+                            "expected at least one spacing ({spacing:e} m) and at most a quarter of the width ({:e} m), got {grip_length:e} m",
+                            0.25 * width
+                        ),
+                    ));
+                }
+                if let Some(h) = hold_at {
+                    positive("loading.Tension.hold_at", h)?;
+                }
+            }
+            Loading::Pulse {
+                velocity,
+                width,
+                centre,
+                ..
+            } => {
+                if !velocity.is_finite() {
+                    return Err(bad(
+                        "loading.Pulse.velocity",
+                        format!("expected a finite speed, got {velocity}"),
+                    ));
+                }
+                positive("loading.Pulse.width", width)?;
+                if !centre.is_finite() {
+                    return Err(bad(
+                        "loading.Pulse.centre",
+                        format!("expected a finite position, got {centre}"),
+                    ));
+                }
+            }
         }
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;
@@ -217,16 +303,16 @@ impl Scene {
             derived.horizon,
         );
         let usable = |v: f64| v.is_finite() && v > 0.0;
+        let (size_field, count_field) = match self.body {
+            Body::Disk { .. } => ("body.diameter", "body.nodes_per_diameter"),
+            Body::Rect { .. } => ("body.spacing", "body.spacing"),
+        };
         let or_diameter = |other: &'static str, power: f64| {
-            if usable(power) {
-                other
-            } else {
-                "body.diameter"
-            }
+            if usable(power) { other } else { size_field }
         };
         let derived_checks = [
             (
-                "body.diameter",
+                size_field,
                 "grid spacing dx",
                 dx,
                 format!("D = {diameter:e} m, {nodes_per_diameter} nodes per diameter"),
@@ -308,7 +394,7 @@ impl Scene {
         if let Some(avail) = available_memory() {
             if bytes > 0.8 * avail {
                 return Err(bad(
-                    "body.nodes_per_diameter",
+                    count_field,
                     format!(
                         "this body needs about {:.1} GiB, more than this machine can give ({:.1} GiB available)",
                         bytes / 2f64.powi(30),

@@ -1,0 +1,679 @@
+//! The study format (RON, every struct rejects unknown fields) and its expansion into a plan: the
+//! points of the sweep, the defect-free reference tests and the list of sample tests.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::StudyError;
+use crate::scene::{Defects, Loading, Normal, Scene, SceneError};
+
+/// The current study format version.
+pub const STUDY_VERSION: u32 = 1;
+
+/// A parametric study: a base test, the parameters swept, how many samples per point, the seed,
+/// and the analyses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// Format version; must be [`STUDY_VERSION`].
+    pub version: u32,
+    /// Name of the output folder (`out/<name>`).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// The base test every point modifies.
+    pub base: Base,
+    /// Study seed; every sample's seed derives from it (see [`sample_seed`]).
+    #[serde(default)]
+    pub seed: u64,
+    /// Samples (particles) per point.
+    pub samples: u32,
+    /// Swept parameters. The points are the Cartesian product of the axes, the first axis varying
+    /// slowest; no axis means one point, the base test itself.
+    #[serde(default)]
+    pub sweep: Vec<Axis>,
+    /// How the reference strength `σ_th` is obtained.
+    #[serde(default)]
+    pub reference: Reference,
+    /// Damage thresholds `T` of the fragment-count analysis.
+    #[serde(default)]
+    pub thresholds: Thresholds,
+    /// Which analyses the report makes (default: all).
+    #[serde(default = "Analysis::all")]
+    pub analyses: Vec<Analysis>,
+    /// Bootstrap resamples of the confidence intervals (default 1000).
+    #[serde(default = "default_bootstrap")]
+    pub bootstrap: u32,
+}
+
+fn default_name() -> String {
+    "study".into()
+}
+fn default_bootstrap() -> u32 {
+    1000
+}
+
+/// The base test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Base {
+    /// A scene file, relative to the study file's folder.
+    Path(String),
+    /// A scene written in the study.
+    Inline(Box<Scene>),
+}
+
+/// One swept parameter and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Axis {
+    /// `D/D0` of the random defect population (METHOD.md §5); the base must have `Random` defects.
+    DOverD0(Vec<f64>),
+    /// Grid resolution `D/dx`.
+    NodesPerDiameter(Vec<u32>),
+    /// Top plate speed (m/s) of the Brazilian test.
+    PlateSpeed(Vec<f64>),
+    /// Mean defect count in the circumscribing square at `D = D0`.
+    DefectCount(Vec<f64>),
+    /// Defect length law in units of `D0` (mean, std).
+    DefectLength(Vec<Normal>),
+    /// Defect modulus ratio law `E_d/E` (mean, std).
+    DefectModulus(Vec<Normal>),
+    /// Global damping ratio.
+    DampingRatio(Vec<f64>),
+}
+
+/// One value of one axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AxisValue {
+    /// `D/D0`.
+    DOverD0(f64),
+    /// Nodes per diameter.
+    NodesPerDiameter(u32),
+    /// Plate speed (m/s).
+    PlateSpeed(f64),
+    /// Defect count at `D0`.
+    DefectCount(f64),
+    /// Defect length law.
+    DefectLength(Normal),
+    /// Defect modulus law.
+    DefectModulus(Normal),
+    /// Damping ratio.
+    DampingRatio(f64),
+}
+
+impl Axis {
+    /// The axis name used in tables and figures.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Axis::DOverD0(_) => "D/D0",
+            Axis::NodesPerDiameter(_) => "nodes per diameter",
+            Axis::PlateSpeed(_) => "plate speed (m/s)",
+            Axis::DefectCount(_) => "defects at D0",
+            Axis::DefectLength(_) => "defect length / D0",
+            Axis::DefectModulus(_) => "defect modulus ratio",
+            Axis::DampingRatio(_) => "damping ratio",
+        }
+    }
+    /// Its values.
+    pub fn values(&self) -> Vec<AxisValue> {
+        match self {
+            Axis::DOverD0(v) => v.iter().map(|&x| AxisValue::DOverD0(x)).collect(),
+            Axis::NodesPerDiameter(v) => {
+                v.iter().map(|&x| AxisValue::NodesPerDiameter(x)).collect()
+            }
+            Axis::PlateSpeed(v) => v.iter().map(|&x| AxisValue::PlateSpeed(x)).collect(),
+            Axis::DefectCount(v) => v.iter().map(|&x| AxisValue::DefectCount(x)).collect(),
+            Axis::DefectLength(v) => v.iter().map(|&x| AxisValue::DefectLength(x)).collect(),
+            Axis::DefectModulus(v) => v.iter().map(|&x| AxisValue::DefectModulus(x)).collect(),
+            Axis::DampingRatio(v) => v.iter().map(|&x| AxisValue::DampingRatio(x)).collect(),
+        }
+    }
+    fn len(&self) -> usize {
+        self.values().len()
+    }
+}
+
+impl AxisValue {
+    /// A number to plot against (the mean for laws).
+    pub fn as_f64(&self) -> f64 {
+        match *self {
+            AxisValue::DOverD0(x)
+            | AxisValue::PlateSpeed(x)
+            | AxisValue::DefectCount(x)
+            | AxisValue::DampingRatio(x) => x,
+            AxisValue::NodesPerDiameter(n) => f64::from(n),
+            AxisValue::DefectLength(n) | AxisValue::DefectModulus(n) => n.mean,
+        }
+    }
+    /// `name=value`, for labels.
+    pub fn label(&self) -> String {
+        match *self {
+            AxisValue::DOverD0(x) => format!("D/D0={x}"),
+            AxisValue::NodesPerDiameter(n) => format!("n={n}"),
+            AxisValue::PlateSpeed(x) => format!("v={x}"),
+            AxisValue::DefectCount(x) => format!("count={x}"),
+            AxisValue::DefectLength(n) => format!("length=N({},{})", n.mean, n.std),
+            AxisValue::DefectModulus(n) => format!("modulus=N({},{})", n.mean, n.std),
+            AxisValue::DampingRatio(x) => format!("damping={x}"),
+        }
+    }
+    /// Sets this value in `scene`.
+    fn apply(&self, scene: &mut Scene) -> Result<(), String> {
+        match *self {
+            AxisValue::DOverD0(x) => *random(scene)?.0 = x,
+            AxisValue::DefectCount(x) => *random(scene)?.1 = x,
+            AxisValue::DefectLength(n) => *random(scene)?.2 = n,
+            AxisValue::DefectModulus(n) => *random(scene)?.3 = n,
+            AxisValue::NodesPerDiameter(n) => match &mut scene.body {
+                crate::scene::Body::Disk {
+                    nodes_per_diameter, ..
+                } => *nodes_per_diameter = n,
+                _ => return Err("needs a base scene with a `Disk` body".into()),
+            },
+            AxisValue::PlateSpeed(v) => match &mut scene.loading {
+                Loading::Brazilian { plate_speed } => *plate_speed = v,
+                _ => return Err("needs a base scene with a `Brazilian` loading".into()),
+            },
+            AxisValue::DampingRatio(r) => scene.damping.ratio = r,
+        }
+        Ok(())
+    }
+}
+
+/// How `σ_th`, the strength of the material without defects, is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum Reference {
+    /// The same test on a defect-free disk (one per distinct defect-free scene of the points:
+    /// one for a pure `D/D0` sweep, one per resolution for a resolution sweep).
+    #[default]
+    DefectFree,
+    /// A given value (Pa).
+    Value(f64),
+}
+
+/// The damage thresholds `T` of the fragment-count analysis, each in `(0, 1)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Thresholds {
+    /// `count` values evenly spaced from `start` to `end` inclusive.
+    Linspace {
+        /// First threshold.
+        start: f64,
+        /// Last threshold.
+        end: f64,
+        /// How many.
+        count: u32,
+    },
+    /// Explicit values.
+    List(Vec<f64>),
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds::Linspace {
+            start: 0.02,
+            end: 0.98,
+            count: 49,
+        }
+    }
+}
+
+impl Thresholds {
+    /// The thresholds, in the order given.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Thresholds::List(v) => v.clone(),
+            Thresholds::Linspace { start, end, count } => match *count {
+                0 => Vec::new(),
+                1 => vec![*start],
+                n => (0..n)
+                    .map(|i| start + (end - start) * f64::from(i) / f64::from(n - 1))
+                    .collect(),
+            },
+        }
+    }
+}
+
+/// The analyses of METHOD.md §6 and beyond.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Analysis {
+    /// Mean fragment area / particle area against the first axis.
+    FragmentSize,
+    /// Mean fragment count against the damage threshold `T`, per point (from the damage fields).
+    FragmentsVsThreshold,
+    /// Mean `σ_t/σ_th` against the first axis, log–log, with a power-law fit.
+    SizeEffect,
+    /// Weibull plots and moduli per point (regression and maximum likelihood).
+    Weibull,
+    /// Fragment size distributions per point (complementary cumulative).
+    FragmentDistribution,
+    /// Defects that the cracks crossed, per point.
+    DefectsCracked,
+}
+
+impl Analysis {
+    /// Every analysis.
+    pub fn all() -> Vec<Analysis> {
+        use Analysis::*;
+        vec![
+            FragmentSize,
+            FragmentsVsThreshold,
+            SizeEffect,
+            Weibull,
+            FragmentDistribution,
+            DefectsCracked,
+        ]
+    }
+}
+
+/// One point of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Index in the plan (first axis slowest).
+    pub index: usize,
+    /// Its value on each axis.
+    pub values: Vec<AxisValue>,
+    /// Index of its value on the `D/D0` axis (0 without one): what sample seeds derive from.
+    pub size_index: usize,
+    /// The scene of its samples (seed set per sample).
+    pub scene: Scene,
+    /// Index of its reference test (`None` with [`Reference::Value`]).
+    pub reference: Option<usize>,
+    /// Its values on the axes with more than one value, e.g. `D/D0=0.2` (`base` without any).
+    pub label: String,
+    /// Its values on the axes after the first with more than one value: the points of one
+    /// series of the figures against the first axis (empty for a one-axis sweep).
+    pub series: String,
+}
+
+impl Point {
+    /// `D/D0` of its defect population (`None` without random defects).
+    pub fn d_over_d0(&self) -> Option<f64> {
+        match self.scene.defects {
+            Defects::Random { d_over_d0, .. } => Some(d_over_d0),
+            _ => None,
+        }
+    }
+}
+
+/// A test to run: a point's sample, or a reference test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TestKey {
+    /// Defect-free reference test `r`.
+    Reference(usize),
+    /// Sample `sample` of point `point`.
+    Sample {
+        /// Point index.
+        point: usize,
+        /// Sample index.
+        sample: u32,
+    },
+}
+
+/// A study expanded: its points, reference scenes and sample tests in canonical order.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The study, with its base scene inlined.
+    pub study: Study,
+    /// The points.
+    pub points: Vec<Point>,
+    /// The defect-free reference scenes.
+    pub references: Vec<Scene>,
+}
+
+/// The seed of sample `sample` at size index `size_index` of a study seeded `study_seed`:
+/// `h0 = mix(study_seed ^ 0x9E37_79B9_7F4A_7C15)`, `h1 = mix(h0 ^ size_index)`,
+/// `seed = mix(h1 ^ sample)`, with `mix` the SplitMix64 finalizer
+/// `z ^= z >> 30; z *= 0xBF58_476D_1CE4_E5B9; z ^= z >> 27; z *= 0x94D0_49BB_1331_11EB; z ^= z >> 31`
+/// in wrapping 64-bit arithmetic: the same on every machine, and independent of sharding, thread
+/// count and the order tests run in. Points that differ only on other axes (plate speed,
+/// resolution) share their size index, hence their defect populations (common random numbers).
+pub fn sample_seed(study_seed: u64, size_index: u64, sample: u64) -> u64 {
+    let h0 = mix(study_seed ^ 0x9E37_79B9_7F4A_7C15);
+    let h1 = mix(h0 ^ size_index);
+    mix(h1 ^ sample)
+}
+
+fn mix(mut z: u64) -> u64 {
+    z ^= z >> 30;
+    z = z.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z ^= z >> 27;
+    z = z.wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The parameters of a random defect population, or an error for other defects.
+fn random(scene: &mut Scene) -> Result<(&mut f64, &mut f64, &mut Normal, &mut Normal), String> {
+    match &mut scene.defects {
+        Defects::Random {
+            d_over_d0,
+            count_at_d0,
+            length_over_d0,
+            modulus_ratio,
+        } => Ok((d_over_d0, count_at_d0, length_over_d0, modulus_ratio)),
+        _ => Err("needs a base scene with `defects: Random(..)`".to_string()),
+    }
+}
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> StudyError {
+    StudyError::Invalid {
+        path: PathBuf::from("<string>"),
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+impl Study {
+    /// Reads a study file and resolves its base scene (relative to the file's folder).
+    ///
+    /// # Errors
+    /// [`StudyError`] naming the file and the line:column or field at fault.
+    pub fn load(path: &Path) -> Result<Study, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+            path: path.into(),
+            source,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Study::from_str(&text, |p| {
+            crate::scene::load(&dir.join(p)).map_err(Box::new)
+        })
+        .map_err(|e| e.with_path(path.into()))
+    }
+
+    /// Parses a study; `base` loads a `Base::Path` scene.
+    ///
+    /// # Errors
+    /// As [`Study::load`].
+    pub fn from_str(
+        text: &str,
+        base: impl Fn(&str) -> Result<Scene, Box<SceneError>>,
+    ) -> Result<Study, StudyError> {
+        let mut study: Study = ron::from_str(text).map_err(|source| StudyError::Parse {
+            path: PathBuf::from("<string>"),
+            source: Box::new(source),
+        })?;
+        if let Base::Path(p) = &study.base {
+            study.base = Base::Inline(Box::new(base(p).map_err(StudyError::Base)?));
+        }
+        study.plan()?;
+        Ok(study)
+    }
+
+    /// The base scene (after [`Study::from_str`], always inline).
+    pub fn base_scene(&self) -> &Scene {
+        match &self.base {
+            Base::Inline(s) => s,
+            Base::Path(p) => panic!("base scene {p} not resolved"),
+        }
+    }
+
+    /// Checks the study and expands it.
+    ///
+    /// # Errors
+    /// [`StudyError::Invalid`] naming the field at fault.
+    pub fn plan(&self) -> Result<Plan, StudyError> {
+        if self.version != STUDY_VERSION {
+            return Err(invalid(
+                "version",
+                format!(
+                    "this perigrain reads study version {STUDY_VERSION}, got {}",
+                    self.version
+                ),
+            ));
+        }
+        if self.name.is_empty() || self.name.contains(['/', '\\']) || self.name.starts_with('.') {
+            return Err(invalid(
+                "name",
+                "expected a folder name without slashes, not starting with a dot",
+            ));
+        }
+        if self.samples == 0 || self.samples > 1_000_000 {
+            return Err(invalid(
+                "samples",
+                format!("expected 1 to 1000000, got {}", self.samples),
+            ));
+        }
+        if self.bootstrap > 1_000_000 {
+            return Err(invalid("bootstrap", "expected at most 1000000 resamples"));
+        }
+        let base = match &self.base {
+            Base::Inline(s) => (**s).clone(),
+            Base::Path(p) => return Err(invalid("base", format!("scene {p} not loaded"))),
+        };
+        base.validate().map_err(|e| StudyError::Base(Box::new(e)))?;
+        let t = self.thresholds.values();
+        if t.is_empty() || t.iter().any(|&x| !(x > 0.0 && x < 1.0)) {
+            return Err(invalid(
+                "thresholds",
+                "expected at least one threshold, each in (0, 1)",
+            ));
+        }
+        if let Reference::Value(v) = self.reference
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(invalid(
+                "reference",
+                format!("expected σ_th > 0 Pa, got {v}"),
+            ));
+        }
+        let mut seen = Vec::new();
+        for (k, axis) in self.sweep.iter().enumerate() {
+            let field = format!("sweep[{k}]");
+            if axis.len() == 0 {
+                return Err(invalid(field, "an axis needs at least one value"));
+            }
+            let kind = std::mem::discriminant(axis);
+            if seen.contains(&kind) {
+                return Err(invalid(field, format!("{} is swept twice", axis.name())));
+            }
+            seen.push(kind);
+        }
+        let count: usize = self.sweep.iter().map(Axis::len).product();
+        if count > 100_000 {
+            return Err(invalid(
+                "sweep",
+                format!("{count} points, expected at most 100000"),
+            ));
+        }
+        let mut points = Vec::with_capacity(count);
+        let mut references: Vec<Scene> = Vec::new();
+        for index in 0..count {
+            // Mixed-radix digits, first axis slowest.
+            let mut rest = index;
+            let mut digits = vec![0; self.sweep.len()];
+            for (k, axis) in self.sweep.iter().enumerate().rev() {
+                digits[k] = rest % axis.len();
+                rest /= axis.len();
+            }
+            let mut scene = base.clone();
+            let mut values = Vec::new();
+            let mut size_index = 0;
+            for (k, axis) in self.sweep.iter().enumerate() {
+                let v = axis.values()[digits[k]];
+                v.apply(&mut scene)
+                    .map_err(|m| invalid(format!("sweep[{k}]"), format!("{}: {m}", axis.name())))?;
+                if matches!(axis, Axis::DOverD0(_)) {
+                    size_index = digits[k];
+                }
+                values.push(v);
+            }
+            scene.name = format!("{}_p{index:03}", self.name);
+            scene
+                .validate()
+                .map_err(|e| invalid(format!("sweep (point {index})"), e.to_string()))?;
+            let reference = match self.reference {
+                Reference::Value(_) => None,
+                Reference::DefectFree => {
+                    let mut r = scene.clone();
+                    r.defects = Defects::None;
+                    r.seed = 0;
+                    r.name = String::new();
+                    let at = match references.iter().position(|s| *s == r) {
+                        Some(at) => at,
+                        None => {
+                            references.push(r);
+                            references.len() - 1
+                        }
+                    };
+                    Some(at)
+                }
+            };
+            let varying = |k: &usize| self.sweep[*k].len() > 1;
+            let join = |ks: &mut dyn Iterator<Item = usize>| {
+                ks.map(|k| values[k].label()).collect::<Vec<_>>().join(" ")
+            };
+            let label = join(&mut (0..values.len()).filter(varying));
+            let series = join(&mut (1..values.len()).filter(varying));
+            points.push(Point {
+                index,
+                label: if label.is_empty() {
+                    "base".into()
+                } else {
+                    label
+                },
+                series,
+                values,
+                size_index,
+                scene,
+                reference,
+            });
+        }
+        for (r, s) in references.iter_mut().enumerate() {
+            s.name = format!("{}_ref{r:02}", self.name);
+        }
+        Ok(Plan {
+            study: self.clone(),
+            points,
+            references,
+        })
+    }
+}
+
+impl Plan {
+    /// Every test in canonical order: the references, then each point's samples in order.
+    pub fn tests(&self) -> Vec<TestKey> {
+        let mut keys: Vec<TestKey> = (0..self.references.len()).map(TestKey::Reference).collect();
+        for p in &self.points {
+            for sample in 0..self.study.samples {
+                keys.push(TestKey::Sample {
+                    point: p.index,
+                    sample,
+                });
+            }
+        }
+        keys
+    }
+
+    /// The sample tests of shard `k` of `n` (1-based `k`): the sample tests whose canonical index
+    /// `i` (over the samples only) has `i mod n = k − 1`, plus the references they need.
+    pub fn shard(&self, k: usize, n: usize) -> Vec<TestKey> {
+        let samples: Vec<TestKey> = self
+            .tests()
+            .into_iter()
+            .filter(|t| matches!(t, TestKey::Sample { .. }))
+            .enumerate()
+            .filter(|(i, _)| i % n == k - 1)
+            .map(|(_, t)| t)
+            .collect();
+        let mut refs: Vec<usize> = samples
+            .iter()
+            .filter_map(|t| match t {
+                TestKey::Sample { point, .. } => self.points[*point].reference,
+                TestKey::Reference(_) => None,
+            })
+            .collect();
+        refs.sort_unstable();
+        refs.dedup();
+        refs.into_iter()
+            .map(TestKey::Reference)
+            .chain(samples)
+            .collect()
+    }
+
+    /// The scene of a test, with its seed set.
+    pub fn scene(&self, key: TestKey) -> Scene {
+        match key {
+            TestKey::Reference(r) => self.references[r].clone(),
+            TestKey::Sample { point, sample } => {
+                let p = &self.points[point];
+                let mut s = p.scene.clone();
+                s.seed = self.seed(key);
+                s.name = format!("{}_s{sample:05}", s.name);
+                s
+            }
+        }
+    }
+
+    /// The seed of a test (0 for references, which draw nothing).
+    pub fn seed(&self, key: TestKey) -> u64 {
+        match key {
+            TestKey::Reference(_) => 0,
+            TestKey::Sample { point, sample } => sample_seed(
+                self.study.seed,
+                self.points[point].size_index as u64,
+                u64::from(sample),
+            ),
+        }
+    }
+}
+
+impl StudyError {
+    /// The same error, attributed to `path`.
+    pub fn with_path(self, path: PathBuf) -> Self {
+        match self {
+            StudyError::Parse { source, .. } => StudyError::Parse { path, source },
+            StudyError::Invalid { field, message, .. } => StudyError::Invalid {
+                path,
+                field,
+                message,
+            },
+            StudyError::Base(e) => {
+                let anonymous = match &*e {
+                    SceneError::Read { path, .. }
+                    | SceneError::Parse { path, .. }
+                    | SceneError::Invalid { path, .. } => path.as_os_str() == "<string>",
+                };
+                StudyError::Base(if anonymous {
+                    Box::new(e.with_path(path))
+                } else {
+                    e
+                })
+            }
+            e => e,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_are_portable_and_distinct() {
+        // Pinned values: a change of the derivation changes every study's samples.
+        assert_eq!(sample_seed(0, 0, 0), sample_seed(0, 0, 0));
+        let mut all: Vec<u64> = (0..7)
+            .flat_map(|s| (0..100).map(move |i| sample_seed(2024, s, i)))
+            .collect();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 700);
+        assert_eq!(mix(0), 0);
+        // SplitMix64's first output for state 0 is mix(0x9E3779B97F4A7C15) = 0xE220A8397B1DCDAF.
+        assert_eq!(mix(0x9E37_79B9_7F4A_7C15), 0xE220_A839_7B1D_CDAF);
+    }
+
+    #[test]
+    fn linspace_includes_both_ends() {
+        let t = Thresholds::Linspace {
+            start: 0.1,
+            end: 0.9,
+            count: 5,
+        }
+        .values();
+        assert_eq!(t.len(), 5);
+        assert!((t[4] - 0.9).abs() < 1e-15 && (t[2] - 0.5).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,331 @@
+//! Cases 1 and 2: Young's modulus and Poisson's ratio from the uniaxial tension of a defect-free
+//! rectangle (`scenes/verification/tension.ron`, loading `Tension`).
+//!
+//! The grips pull the ends apart to a small strain and hold; with damping at the bar's
+//! fundamental frequency the specimen settles to equilibrium, and the measurement is static:
+//! `ε_xx` and `ε_yy` are the least-squares slopes of `u_x(x)` and `u_y(y)` over the central half
+//! of the length (`u_y` over the interior rows, a horizon or more from the free sides), `σ_xx` the
+//! mean virial stress of those interior nodes. `E = σ_xx/ε_xx`, `ν = −ε_yy/ε_xx`. The grip force
+//! over the section height gives the apparent modulus, which includes the softer surface layers.
+
+use crate::analysis::virial_stress;
+use crate::math::Real;
+use crate::resources::FailureStats;
+use crate::scene::{Body, Derived, Loading, Micromodulus, Scene};
+use crate::sim::Sim;
+
+use super::measure::line_fit;
+use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+
+/// What one tension run gives.
+#[derive(Debug, Clone)]
+pub struct TensionMeasure {
+    /// Bulk strain along the load.
+    pub strain_xx: Real,
+    /// Bulk lateral strain.
+    pub strain_yy: Real,
+    /// Mean `σ_xx` of the interior nodes of the central half (Pa).
+    pub sigma_xx: Real,
+    /// Mean `σ_yy` of the same nodes (Pa).
+    pub sigma_yy: Real,
+    /// Bulk Young's modulus `σ_xx/ε_xx` (Pa).
+    pub youngs_modulus: Real,
+    /// Bulk Poisson's ratio `−ε_yy/ε_xx`.
+    pub poisson_ratio: Real,
+    /// Apparent modulus: right grip force over (section height × `ε_xx`) (Pa).
+    pub apparent_modulus: Real,
+    /// Bond force held by the right and the left grip (N per unit thickness).
+    pub grip_forces: (Real, Real),
+    /// `(y/dx, mean σ_xx/(E·ε_xx))` per row over the central half.
+    pub profile: Vec<(Real, Real)>,
+    /// `(y, mean u_y)` per interior row over the central half (m).
+    pub lateral: Vec<(Real, Real)>,
+    /// Bonds broken (must be none).
+    pub broken_bonds: u64,
+    /// Steps run.
+    pub steps: u64,
+}
+
+/// Runs a tension scene to its step cap and measures the bulk.
+pub fn run_tension(scene: &Scene) -> TensionMeasure {
+    let mut sim = Sim::from_scene(scene).expect("a valid tension scene");
+    sim.run();
+    let d = sim.derived().clone();
+    let (nodes, bonds) = sim.body();
+    let dx = d.spacing;
+    let stress = virial_stress(&nodes.pos, bonds, dx * dx);
+    let (xmin, xmax, ymax) = nodes.ref_pos.iter().fold(
+        (Real::INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY),
+        |(a, b, c), p| (a.min(p.x), b.max(p.x), c.max(p.y.abs())),
+    );
+    let xc = 0.5 * (xmin + xmax);
+    let central = |x: Real| (x - xc).abs() <= 0.25 * (xmax - xmin) + 1e-9 * dx;
+    let interior = |y: Real| y.abs() <= ymax - d.horizon + 1e-9 * dx;
+    let mut ux = Vec::new();
+    let mut uy = Vec::new();
+    let (mut sxx, mut syy, mut n) = (0.0, 0.0, 0.0);
+    let rows = (2.0 * ymax / dx).round() as usize + 1;
+    let mut row_sum = vec![(0.0, 0.0, 0.0); rows];
+    for (i, x0) in nodes.ref_pos.iter().enumerate() {
+        if !central(x0.x) {
+            continue;
+        }
+        let u = nodes.pos[i] - *x0;
+        ux.push((x0.x, u.x));
+        let r = ((x0.y + ymax) / dx).round() as usize;
+        row_sum[r].0 += stress[i][0];
+        row_sum[r].1 += u.y;
+        row_sum[r].2 += 1.0;
+        if interior(x0.y) {
+            uy.push((x0.y, u.y));
+            sxx += stress[i][0];
+            syy += stress[i][1];
+            n += 1.0;
+        }
+    }
+    let (_, exx) = line_fit(&ux);
+    let (_, eyy) = line_fit(&uy);
+    let (sxx, syy) = (sxx / n, syy / n);
+    let e = scene.material.youngs_modulus;
+    let profile = row_sum
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.2 > 0.0)
+        .map(|(r, s)| (r as Real - ymax / dx, s.0 / s.2 / (e * exx)))
+        .collect();
+    let lateral = row_sum
+        .iter()
+        .enumerate()
+        .filter(|(r, s)| s.2 > 0.0 && interior(*r as Real * dx - ymax))
+        .map(|(r, s)| (r as Real * dx - ymax, s.1 / s.2))
+        .collect();
+    let grips = *sim.world.resource::<crate::loading::tension::GripForce>();
+    let height = (2.0 * ymax / dx + 1.0) * dx;
+    TensionMeasure {
+        strain_xx: exx,
+        strain_yy: eyy,
+        sigma_xx: sxx,
+        sigma_yy: syy,
+        youngs_modulus: sxx / exx,
+        poisson_ratio: -eyy / exx,
+        apparent_modulus: grips.right / (height * exx),
+        grip_forces: (grips.right, grips.left),
+        profile,
+        lateral,
+        broken_bonds: sim.world.resource::<FailureStats>().broken_total,
+        steps: sim.clock().step,
+    }
+}
+
+/// The tension scene of `mode`: the file's (Full) or a smaller rectangle with the same spacing,
+/// grips and strain (Quick).
+pub fn tension_scene(mode: Mode) -> Scene {
+    let mut s = scene(scenes::TENSION);
+    if mode == Mode::Quick {
+        if let Body::Rect {
+            width,
+            height,
+            spacing,
+            ..
+        } = &mut s.body
+        {
+            // 81 × 21 nodes instead of 161 × 41; the grips travel half as far (same strain).
+            *width = 81.0 * *spacing;
+            *height = 21.0 * *spacing;
+        }
+        if let Loading::Tension { hold_at, .. } = &mut s.loading {
+            *hold_at = hold_at.map(|h| 0.5 * h);
+        }
+        s.stop.max_steps = s.stop.max_steps * 3 / 5;
+    }
+    s
+}
+
+/// Case 1 on the verification scene.
+pub fn youngs_modulus(mode: Mode) -> CaseReport {
+    let s = tension_scene(mode);
+    let e = s.material.youngs_modulus;
+    youngs_modulus_case(&s, e)
+}
+
+/// Case 1 on `calibrated` (a tension scene with `micromodulus: Calibrated`) and on the same scene
+/// with the analytic micromodulus, judged against the Young's modulus `expected_e` (Pa).
+pub fn youngs_modulus_case(calibrated: &Scene, expected_e: Real) -> CaseReport {
+    let mut r = CaseReport::new(
+        1,
+        "youngs_modulus",
+        "Young's modulus, uniaxial tension of a defect-free rectangle",
+        &["scenes/verification/tension.ron"],
+    );
+    let mut calibrated = calibrated.clone();
+    calibrated.material.micromodulus = Micromodulus::Calibrated;
+    let mut analytic = calibrated.clone();
+    analytic.material.micromodulus = Micromodulus::Analytic;
+    let d = Derived::new(&analytic);
+    let f = d.family;
+    let mc = run_tension(&calibrated);
+    let ma = run_tension(&analytic);
+    r.check(Check::new(
+        "E bulk / E, calibrated c",
+        mc.youngs_modulus / expected_e,
+        1.0,
+        Tolerance::Relative(0.03),
+    ));
+    r.check(Check::new(
+        "E bulk / E, analytic c (default) vs family",
+        ma.youngs_modulus / expected_e,
+        f.youngs_modulus_ratio,
+        Tolerance::Relative(0.01),
+    ));
+    r.check(Check::info(
+        "E bulk / E, analytic c vs continuum",
+        ma.youngs_modulus / expected_e,
+        1.0,
+    ));
+    r.check(Check::info(
+        "apparent E / E (grip force), calibrated c",
+        mc.apparent_modulus / expected_e,
+        1.0,
+    ));
+    r.check(Check::info(
+        "apparent E / bulk E (surface layers)",
+        mc.apparent_modulus / mc.youngs_modulus,
+        1.0,
+    ));
+    let (fr, fl) = mc.grip_forces;
+    r.check(Check::new(
+        "grip force imbalance |F_r − F_l|/F (quasi-static)",
+        (fr - fl).abs() / fr.abs().max(1e-300),
+        0.01,
+        Tolerance::Below,
+    ));
+    r.check(Check::new(
+        "broken bonds",
+        (mc.broken_bonds + ma.broken_bonds) as Real,
+        0.0,
+        Tolerance::Absolute(0.0),
+    ));
+    let Body::Rect { .. } = calibrated.body else {
+        unreachable!("a tension scene has a rectangle")
+    };
+    let (nx, ny) = calibrated.body.rect_cells().unwrap_or((0, 0));
+    r.note(format!(
+        "{nx} × {ny} nodes, dx = {:.3e} m, h = {} dx, bulk strain ε_xx = {:.3e}, {} steps (grips ramp, then hold with damping).",
+        d.spacing,
+        calibrated.body.horizon_factor(),
+        mc.strain_xx,
+        mc.steps
+    ));
+    r.note(format!(
+        "Analytic c = 9E/(πh³) = {:.4e} N/m⁶ gives on this family C11 = {:.4}·(9E/8), C12 = {:.4}·(3E/8), E = {:.4}·E, ν = {:.4}; \
+         the calibrated c = {:.4e} N/m⁶ divides it by {:.4}. The engine's default is Analytic; no surface correction is applied.",
+        d.analytic_micromodulus,
+        f.c11_ratio,
+        f.c12_ratio,
+        f.youngs_modulus_ratio,
+        f.poisson_ratio,
+        d.analytic_micromodulus / f.youngs_modulus_ratio,
+        f.youngs_modulus_ratio
+    ));
+    r.note(format!(
+        "Free sides: the rows within a horizon of a side miss bonds, so the grip force over the section gives an apparent modulus {:.2}% below the bulk one.",
+        100.0 * (1.0 - mc.apparent_modulus / mc.youngs_modulus)
+    ));
+    let y_end = mc.profile.iter().map(|p| p.0).fold(0.0, Real::max);
+    r.plot = Some(
+        Plot::new(
+            "Case 1: σxx across the section of the tension specimen",
+            "y / dx",
+            "σxx / (E·εxx)",
+        )
+        .with(Series::new(
+            "calibrated c",
+            mc.profile.clone(),
+            SeriesStyle::Markers,
+        ))
+        .with(Series::new(
+            "analytic c",
+            ma.profile.clone(),
+            SeriesStyle::Markers,
+        ))
+        .with(Series::hline("continuum (1)", 1.0, -y_end, y_end))
+        .with(Series::hline(
+            format!("family, analytic c ({:.4})", f.youngs_modulus_ratio),
+            f.youngs_modulus_ratio,
+            -y_end,
+            y_end,
+        )),
+    );
+    r
+}
+
+/// Case 2: Poisson's ratio from the same test (calibrated `c`; `ν` does not depend on `c`).
+pub fn poisson_ratio(mode: Mode) -> CaseReport {
+    let s = tension_scene(mode);
+    poisson_ratio_case(&s)
+}
+
+/// Case 2 on a tension scene.
+pub fn poisson_ratio_case(s: &Scene) -> CaseReport {
+    let mut r = CaseReport::new(
+        2,
+        "poisson_ratio",
+        "Poisson's ratio, same tension test",
+        &["scenes/verification/tension.ron"],
+    );
+    let d = Derived::new(s);
+    let m = run_tension(s);
+    r.check(Check::new(
+        "ν bulk",
+        m.poisson_ratio,
+        1.0 / 3.0,
+        Tolerance::Relative(0.05),
+    ));
+    r.check(Check::new(
+        "ν bulk vs family C12/C11",
+        m.poisson_ratio,
+        d.family.poisson_ratio,
+        Tolerance::Relative(0.02),
+    ));
+    r.check(Check::info(
+        "σyy / σxx in the bulk (uniaxial stress)",
+        m.sigma_yy / m.sigma_xx,
+        0.0,
+    ));
+    r.note(format!(
+        "ε_xx = {:.4e}, ε_yy = {:.4e} (slopes over the interior rows of the central half). \
+         Central forces fix ν = 1/3 in the continuum; the 28-bond family gives C12/C11 = {:.4}.",
+        m.strain_xx, m.strain_yy, d.family.poisson_ratio
+    ));
+    let (y0, y1) = m
+        .lateral
+        .iter()
+        .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let line = |nu: Real| {
+        vec![
+            (y0 * 1e3, -nu * m.strain_xx * y0 * 1e6),
+            (y1 * 1e3, -nu * m.strain_xx * y1 * 1e6),
+        ]
+    };
+    r.plot = Some(
+        Plot::new(
+            "Case 2: lateral displacement across the bulk",
+            "y (mm)",
+            "mean u_y (µm)",
+        )
+        .with(Series::new(
+            "measured (row means, central half)",
+            m.lateral.iter().map(|p| (p.0 * 1e3, p.1 * 1e6)).collect(),
+            SeriesStyle::Markers,
+        ))
+        .with(Series::new("ν = 1/3", line(1.0 / 3.0), SeriesStyle::Dashed))
+        .with(Series::new(
+            format!("ν = {:.4} (family)", d.family.poisson_ratio),
+            line(d.family.poisson_ratio),
+            SeriesStyle::Dashed,
+        )),
+    );
+    r
+}

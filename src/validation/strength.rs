@@ -1,0 +1,465 @@
+//! Cases 7–9: the Brazilian test to failure. Case 7 (quasi-static loading) halves the plate speed
+//! and doubles the damping of the defect-free disk (`scenes/verification/brazilian_intact.ron`);
+//! case 8 runs the same disk at three resolutions; case 9 rotates the grid by 30° under a
+//! defective sample (`brazilian_defects.ron`) and under the defect-free disk. Runs are shared
+//! between the cases through [`Runs`] (the same scene runs once).
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use crate::components::Lattice;
+use crate::math::Real;
+use crate::resources::Recorder;
+use crate::scene::{Body, Loading, Scene};
+use crate::sim::Sim;
+
+use super::measure::line_fit;
+use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+
+/// A straight line fitted through the crack nodes of the central part of a disk.
+#[derive(Debug, Clone, Copy)]
+pub struct CrackLine {
+    /// Angle of the line to the loaded (vertical) diameter (degrees).
+    pub angle_degrees: Real,
+    /// Offset of the line from the centre at y = 0, over the radius.
+    pub offset_over_radius: Real,
+    /// Crack nodes (damage at or above the threshold) within `|y| ≤ R/2`.
+    pub nodes: usize,
+}
+
+/// What one Brazilian run gives.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// Peak plate force (N/m).
+    pub peak_force: Real,
+    /// `2F/(πD)` (Pa).
+    pub strength: Real,
+    /// Steps run.
+    pub steps: u64,
+    /// Wall time (s).
+    pub wall_seconds: Real,
+    /// Why it ended.
+    pub end_reason: &'static str,
+    /// `(plate travel µm, force kN/m)`.
+    pub curve: Vec<(Real, Real)>,
+    /// The crack through the centre, if any.
+    pub crack: Option<CrackLine>,
+    /// The damage map (PNG bytes; grid frame).
+    pub damage_png: Vec<u8>,
+}
+
+/// Brazilian runs by scene, so that cases sharing a scene run it once.
+#[derive(Default)]
+pub struct Runs {
+    cache: HashMap<String, RunOutcome>,
+}
+
+impl Runs {
+    /// The outcome of `scene`, run now or earlier.
+    pub fn get(&mut self, scene: &Scene) -> RunOutcome {
+        let key = ron::to_string(scene).expect("a scene serializes");
+        self.cache
+            .entry(key)
+            .or_insert_with(|| run_brazilian(scene))
+            .clone()
+    }
+}
+
+/// Fits `x = a + b·y` through the nodes with damage at or above `threshold` within `|y| ≤ R/2`.
+pub fn crack_line(
+    ref_pos: &[crate::math::Vector],
+    damage: &[Real],
+    threshold: Real,
+    radius: Real,
+) -> Option<CrackLine> {
+    let pts: Vec<(Real, Real)> = ref_pos
+        .iter()
+        .zip(damage)
+        .filter(|(x, d)| **d >= threshold && x.y.abs() <= 0.5 * radius)
+        .map(|(x, _)| (x.y, x.x))
+        .collect();
+    if pts.len() < 3 {
+        return None;
+    }
+    let (a, b) = line_fit(&pts);
+    Some(CrackLine {
+        angle_degrees: b.atan().to_degrees(),
+        offset_over_radius: a / radius,
+        nodes: pts.len(),
+    })
+}
+
+/// Runs a Brazilian scene to its end.
+pub fn run_brazilian(scene: &Scene) -> RunOutcome {
+    let start = Instant::now();
+    let mut sim = Sim::from_scene(scene).expect("a valid Brazilian scene");
+    let reason = sim.run();
+    let r = sim.results();
+    let curve = sim
+        .world
+        .resource::<Recorder>()
+        .samples
+        .iter()
+        .map(|s| (s.displacement * 1e6, s.force * 1e-3))
+        .collect();
+    let (nodes, _) = sim.body();
+    let radius = 0.5 * scene.body.size();
+    let crack = crack_line(
+        &nodes.ref_pos,
+        &r.damage,
+        scene.output.damage_threshold,
+        radius,
+    );
+    let mut q = sim
+        .world
+        .try_query::<&Lattice>()
+        .expect("registered at spawn");
+    let lattice = q.iter(&sim.world).next().expect("one body");
+    let tmp = std::env::temp_dir().join(format!(
+        "perigrain-validate-{}-{:x}.png",
+        std::process::id(),
+        sim.state_hash()
+    ));
+    let damage_png = crate::output::write_damage_png(&tmp, lattice, &r.damage)
+        .ok()
+        .and_then(|()| std::fs::read(&tmp).ok())
+        .unwrap_or_default();
+    let _ = std::fs::remove_file(&tmp);
+    RunOutcome {
+        peak_force: r.peak_force,
+        strength: r.tensile_strength,
+        steps: r.steps,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        end_reason: reason.as_str(),
+        curve,
+        crack,
+        damage_png,
+    }
+}
+
+/// `s` at `nodes_per_diameter` and `grid_rotation` (degrees).
+pub fn disk(s: &Scene, npd: u32, rotation: Real) -> Scene {
+    let mut s = s.clone();
+    if let Body::Disk {
+        nodes_per_diameter,
+        grid_rotation,
+        ..
+    } = &mut s.body
+    {
+        *nodes_per_diameter = npd;
+        *grid_rotation = rotation;
+    }
+    s
+}
+
+fn npd_of(s: &Scene) -> u32 {
+    match s.body {
+        Body::Disk {
+            nodes_per_diameter, ..
+        } => nodes_per_diameter,
+        Body::Rect { .. } => 0,
+    }
+}
+
+fn describe(label: &str, o: &RunOutcome) -> String {
+    format!(
+        "{label}: peak {:.4e} N/m, σt = {:.4e} Pa, {} steps, {}, {:.1} s",
+        o.peak_force, o.strength, o.steps, o.end_reason, o.wall_seconds
+    )
+}
+
+/// Resolution of cases 7 and 9 (nodes per diameter).
+pub fn strength_resolution(mode: Mode) -> u32 {
+    match mode {
+        Mode::Full => 128,
+        Mode::Quick => 32,
+    }
+}
+
+/// Case 7.
+pub fn quasi_static(mode: Mode, runs: &mut Runs) -> CaseReport {
+    let base = disk(
+        &scene(scenes::BRAZILIAN_INTACT),
+        strength_resolution(mode),
+        0.0,
+    );
+    quasi_static_case(&base, runs)
+}
+
+/// Case 7 on the defect-free Brazilian scene `base`.
+pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
+    let mut r = CaseReport::new(
+        7,
+        "quasi_static",
+        "Quasi-static loading: peak force vs plate speed and damping",
+        &["scenes/verification/brazilian_intact.ron"],
+    );
+    let Loading::Brazilian { plate_speed } = base.loading else {
+        panic!("a Brazilian scene")
+    };
+    let mut slow = base.clone();
+    slow.loading = Loading::Brazilian {
+        plate_speed: 0.5 * plate_speed,
+    };
+    let mut damped = base.clone();
+    damped.damping.ratio *= 2.0;
+    let a = runs.get(base);
+    let b = runs.get(&slow);
+    let c = runs.get(&damped);
+    r.check(Check::new(
+        "peak change, plate speed halved",
+        (b.peak_force - a.peak_force).abs() / a.peak_force,
+        0.03,
+        Tolerance::Below,
+    ));
+    r.check(Check::new(
+        "peak change, damping doubled",
+        (c.peak_force - a.peak_force).abs() / a.peak_force,
+        0.03,
+        Tolerance::Below,
+    ));
+    r.check(Check::info(
+        "peak force (N/m), base",
+        a.peak_force,
+        a.peak_force,
+    ));
+    let n = npd_of(base);
+    r.note(format!(
+        "{n} nodes per diameter, v = {plate_speed} m/s, damping ratio {}.",
+        base.damping.ratio
+    ));
+    r.note(describe("base", &a));
+    r.note(describe("v/2", &b));
+    r.note(describe("2× damping", &c));
+    r.plot = Some(
+        Plot::new(
+            format!("Case 7: defect-free disk, {n} nodes per diameter"),
+            "plate travel (µm)",
+            "plate force (kN/m)",
+        )
+        .with(Series::new(
+            format!("v = {plate_speed} m/s, ζ = {}", base.damping.ratio),
+            a.curve.clone(),
+            SeriesStyle::Line,
+        ))
+        .with(Series::new(
+            format!("v = {} m/s", 0.5 * plate_speed),
+            b.curve.clone(),
+            SeriesStyle::Line,
+        ))
+        .with(Series::new(
+            format!("ζ = {}", damped.damping.ratio),
+            c.curve.clone(),
+            SeriesStyle::Line,
+        )),
+    );
+    r
+}
+
+/// Resolutions of case 8.
+pub fn resolutions(mode: Mode) -> [u32; 3] {
+    match mode {
+        Mode::Full => [64, 128, 256],
+        Mode::Quick => [16, 32, 64],
+    }
+}
+
+/// Case 8.
+pub fn resolution(mode: Mode, runs: &mut Runs) -> CaseReport {
+    resolution_case(&scene(scenes::BRAZILIAN_INTACT), resolutions(mode), runs)
+}
+
+/// Case 8 on the defect-free scene `base` at the resolutions `ns` (each twice the last).
+pub fn resolution_case(base: &Scene, ns: [u32; 3], runs: &mut Runs) -> CaseReport {
+    let mut r = CaseReport::new(
+        8,
+        "resolution",
+        "Resolution: defect-free strength at three resolutions",
+        &["scenes/verification/brazilian_intact.ron"],
+    );
+    let out: Vec<RunOutcome> = ns.iter().map(|&n| runs.get(&disk(base, n, 0.0))).collect();
+    let s: Vec<Real> = out.iter().map(|o| o.strength).collect();
+    for (n, o) in ns.iter().zip(&out) {
+        r.check(Check::info(
+            format!("σt at {n} nodes/D (MPa)"),
+            o.strength * 1e-6,
+            s[2] * 1e-6,
+        ));
+    }
+    let (d1, d2) = (s[1] - s[0], s[2] - s[1]);
+    // Observed order for a refinement ratio of 2, and the Richardson extrapolation.
+    let p = (d1 / d2).abs().log2();
+    let extrapolated = s[2] + d2 / (2f64.powf(p) - 1.0);
+    r.check(Check::new(
+        format!("|σt({}) − σt({})| / σt({})", ns[2], ns[1], ns[2]),
+        d2.abs() / s[2],
+        0.05,
+        Tolerance::Below,
+    ));
+    r.check(Check::info("observed convergence order p", p, 1.0));
+    r.check(Check::info(
+        "Richardson σ∞ / σt(finest)",
+        extrapolated / s[2],
+        1.0,
+    ));
+    r.note(format!(
+        "trend {}: differences {:+.3e} Pa then {:+.3e} Pa ({}).",
+        if d1.signum() == d2.signum() {
+            "monotone"
+        } else {
+            "not monotone"
+        },
+        d1,
+        d2,
+        if d2.abs() < d1.abs() {
+            "contracting"
+        } else {
+            "not contracting"
+        }
+    ));
+    for (n, o) in ns.iter().zip(&out) {
+        r.note(describe(&format!("{n} nodes/D"), o));
+    }
+    let pts: Vec<(Real, Real)> = ns
+        .iter()
+        .zip(&s)
+        .map(|(&n, &v)| (f64::from(n), v * 1e-6))
+        .collect();
+    r.plot = Some(Plot {
+        log_x: true,
+        ..Plot::new(
+            "Case 8: defect-free Brazilian strength vs resolution",
+            "nodes per diameter",
+            "σt = 2F/(πD) (MPa)",
+        )
+        .with(Series::new("engine", pts, SeriesStyle::Markers))
+        .with(Series::new(
+            "Richardson extrapolation",
+            vec![
+                (f64::from(ns[0]), extrapolated * 1e-6),
+                (f64::from(ns[2]), extrapolated * 1e-6),
+            ],
+            SeriesStyle::Dashed,
+        ))
+    });
+    r
+}
+
+/// Case 9.
+pub fn grid_orientation(mode: Mode, runs: &mut Runs) -> CaseReport {
+    let n = strength_resolution(mode);
+    grid_orientation_case(
+        &disk(&scene(scenes::BRAZILIAN_DEFECTS), n, 0.0),
+        &disk(&scene(scenes::BRAZILIAN_INTACT), n, 0.0),
+        30.0,
+        runs,
+    )
+}
+
+/// Case 9: `defective` and `intact` with the grid at 0 and at `angle` degrees.
+pub fn grid_orientation_case(
+    defective: &Scene,
+    intact: &Scene,
+    angle: Real,
+    runs: &mut Runs,
+) -> CaseReport {
+    let mut r = CaseReport::new(
+        9,
+        "grid_orientation",
+        "Grid orientation: the sample rotated by 30° relative to the grid",
+        &[
+            "scenes/verification/brazilian_defects.ron",
+            "scenes/verification/brazilian_intact.ron",
+        ],
+    );
+    let n = npd_of(defective);
+    let d0 = runs.get(&disk(defective, n, 0.0));
+    let d1 = runs.get(&disk(defective, n, angle));
+    let n_i = npd_of(intact);
+    let i0 = runs.get(&disk(intact, n_i, 0.0));
+    let i1 = runs.get(&disk(intact, n_i, angle));
+    r.check(Check::new(
+        format!("defective sample: peak change, grid at {angle}°"),
+        (d1.peak_force - d0.peak_force).abs() / d0.peak_force,
+        0.05,
+        Tolerance::Below,
+    ));
+    for (label, o) in [("0°", &i0), (&format!("{angle}°")[..], &i1)] {
+        let (angle, offset) = o.crack.map_or((Real::NAN, Real::NAN), |c| {
+            (c.angle_degrees, c.offset_over_radius)
+        });
+        r.check(Check::new(
+            format!("defect-free, grid at {label}: crack angle to the loaded diameter (°)"),
+            angle.abs(),
+            10.0,
+            Tolerance::Below,
+        ));
+        r.check(Check::new(
+            format!("defect-free, grid at {label}: crack offset from the centre / R"),
+            offset.abs(),
+            0.1,
+            Tolerance::Below,
+        ));
+    }
+    r.check(Check::info(
+        "defect-free: peak change, grid rotated",
+        (i1.peak_force - i0.peak_force).abs() / i0.peak_force,
+        0.0,
+    ));
+    r.note(format!(
+        "{n} nodes per diameter; the grid is rotated under the sample (disk, defects and plates stay); \
+         crack line fitted through the nodes with damage ≥ T within |y| ≤ R/2."
+    ));
+    for (label, o) in [
+        ("defective, 0°", &d0),
+        ("defective, rotated", &d1),
+        ("defect-free, 0°", &i0),
+        ("defect-free, rotated", &i1),
+    ] {
+        let crack = o.crack.map_or("no crack".to_string(), |c| {
+            format!(
+                "crack {:.1}° from vertical, offset {:.3} R, {} nodes",
+                c.angle_degrees, c.offset_over_radius, c.nodes
+            )
+        });
+        r.note(format!("{}; {crack}", describe(label, o)));
+    }
+    for (name, o) in [
+        ("damage_intact_0.png", &i0),
+        ("damage_intact_rotated.png", &i1),
+        ("damage_defects_0.png", &d0),
+        ("damage_defects_rotated.png", &d1),
+    ] {
+        if !o.damage_png.is_empty() {
+            r.images.push((name.to_string(), o.damage_png.clone()));
+        }
+    }
+    r.plot = Some(
+        Plot::new(
+            format!("Case 9: grid at 0° and {angle}°, {n} nodes per diameter"),
+            "plate travel (µm)",
+            "plate force (kN/m)",
+        )
+        .with(Series::new(
+            "defective, 0°",
+            d0.curve.clone(),
+            SeriesStyle::Line,
+        ))
+        .with(Series::new(
+            format!("defective, {angle}°"),
+            d1.curve.clone(),
+            SeriesStyle::Line,
+        ))
+        .with(Series::new(
+            "defect-free, 0°",
+            i0.curve.clone(),
+            SeriesStyle::Line,
+        ))
+        .with(Series::new(
+            format!("defect-free, {angle}°"),
+            i1.curve.clone(),
+            SeriesStyle::Line,
+        )),
+    );
+    r
+}

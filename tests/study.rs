@@ -1,0 +1,301 @@
+//! The study runner end to end on the tiny study (`tests/scenes/ok/study_tiny.ron`: 3 sizes × 3
+//! particles at 24 nodes per diameter): results, report, resume, kills, torn lines, the lock, and
+//! shards merged against the unsharded run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use perigrain::study::table::{self, StudyLock, TestRow};
+use perigrain::study::{self, RunOptions, Study, TestKey};
+
+const TINY: &str = "tests/scenes/ok/study_tiny.ron";
+/// Tests of the tiny study: 3 sizes × 3 samples.
+const SAMPLES: usize = 9;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("study-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn quiet() -> RunOptions {
+    RunOptions {
+        quiet: true,
+        ..RunOptions::default()
+    }
+}
+
+fn rows(dir: &Path, file: &str) -> Vec<TestRow> {
+    let read = table::read_rows(&dir.join(file)).unwrap();
+    assert_eq!(read.torn_bytes, 0, "{}", dir.display());
+    let mut rows: Vec<TestRow> = read.rows.iter().map(TestRow::without_timing).collect();
+    rows.sort_by_key(TestRow::key);
+    rows
+}
+
+fn assert_each_test_once(dir: &Path) {
+    let r = rows(dir, table::TESTS_CSV);
+    let mut keys: Vec<TestKey> = r.iter().map(TestRow::key).collect();
+    keys.dedup();
+    assert_eq!(
+        keys.len(),
+        r.len(),
+        "a test appears twice in {}",
+        dir.display()
+    );
+    assert_eq!(r.len(), SAMPLES);
+    assert_eq!(rows(dir, table::REFERENCES_CSV).len(), 1);
+}
+
+fn unsharded(name: &str) -> PathBuf {
+    let dir = tmp(name);
+    let plan = Study::load(Path::new(TINY)).unwrap().plan().unwrap();
+    let r = study::run_study(&plan, &dir, &quiet()).unwrap();
+    assert_eq!(
+        (r.total, r.ran, r.skipped, r.failed),
+        (SAMPLES + 1, SAMPLES + 1, 0, 0)
+    );
+    study::make_report(std::slice::from_ref(&dir), &dir).unwrap();
+    dir
+}
+
+#[test]
+fn tiny_study_runs_end_to_end_and_reruns_nothing() {
+    let dir = unsharded("end-to-end");
+    assert_each_test_once(&dir);
+    for r in rows(&dir, table::TESTS_CSV) {
+        assert_eq!(r.status, "ok", "{r:?}");
+        assert!(r.sigma_t > 0.0 && r.sigma_t_over_sigma_th > 0.0);
+        assert_eq!(r.sigma_t_over_sigma_th, r.sigma_t / r.sigma_th);
+        assert!(r.fragment_count >= 1);
+        assert!(dir.join(study::runner::damage_path(r.key())).is_file());
+    }
+    let fits: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("fits.json")).unwrap()).unwrap();
+    assert_eq!(fits["points"].as_array().unwrap().len(), 3);
+    assert_eq!(fits["tests_done"], SAMPLES);
+    assert!(
+        fits["size_effect"][0]["exponent"]
+            .as_f64()
+            .unwrap()
+            .is_finite()
+    );
+    assert!(fits["references"][0]["e_s0"].as_f64().unwrap() > 0.0);
+    // The fragment count at the scene's T from the saved fields equals the runs' own count.
+    let t = fits["thresholds"].as_array().unwrap();
+    let at_03 = t
+        .iter()
+        .position(|v| (v.as_f64().unwrap() - 0.3).abs() < 1e-9)
+        .unwrap();
+    for (k, p) in fits["points"].as_array().unwrap().iter().enumerate() {
+        let from_rows: f64 = rows(&dir, table::TESTS_CSV)
+            .iter()
+            .filter(|r| r.point == k)
+            .map(|r| r.fragment_count as f64)
+            .sum::<f64>()
+            / 3.0;
+        let from_fields = p["fragments_vs_threshold"][at_03].as_f64().unwrap();
+        assert!((from_rows - from_fields).abs() < 1e-12, "point {k}");
+    }
+    for f in [
+        "fragment_size",
+        "fragments_vs_threshold",
+        "strength_size_effect",
+        "weibull",
+        "fragment_size_distribution",
+        "defects_cracked",
+    ] {
+        for ext in ["png", "svg"] {
+            let path = dir.join("figures").join(format!("{f}.{ext}"));
+            assert!(
+                std::fs::metadata(&path).unwrap().len() > 1000,
+                "{}",
+                path.display()
+            );
+        }
+    }
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(md.contains("figures/weibull.png") && md.contains("b = "));
+    // A rerun finds every test done.
+    let plan = Study::load(Path::new(TINY)).unwrap().plan().unwrap();
+    let again = study::run_study(&plan, &dir, &quiet()).unwrap();
+    assert_eq!((again.ran, again.skipped), (0, SAMPLES + 1));
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_study() {
+    let whole = unsharded("whole");
+    let plan = Study::load(Path::new(TINY)).unwrap().plan().unwrap();
+    let shards: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let dir = tmp(&format!("shard-{k}"));
+            let opts = RunOptions {
+                shard: (k, 2),
+                ..quiet()
+            };
+            study::run_study(&plan, &dir, &opts).unwrap();
+            dir
+        })
+        .collect();
+    let a = rows(&shards[0], table::TESTS_CSV).len();
+    let b = rows(&shards[1], table::TESTS_CSV).len();
+    assert_eq!((a, b), (5, 4), "disjoint slices of 9 tests");
+    let merged = tmp("merged");
+    study::make_report(&shards, &merged).unwrap();
+    assert_each_test_once(&merged);
+    assert_eq!(
+        rows(&merged, table::TESTS_CSV),
+        rows(&whole, table::TESTS_CSV)
+    );
+    assert_eq!(
+        rows(&merged, table::REFERENCES_CSV),
+        rows(&whole, table::REFERENCES_CSV)
+    );
+    assert_eq!(
+        std::fs::read(merged.join("fits.json")).unwrap(),
+        std::fs::read(whole.join("fits.json")).unwrap()
+    );
+    for r in rows(&whole, table::TESTS_CSV) {
+        let p = study::runner::damage_path(r.key());
+        assert_eq!(
+            std::fs::read(merged.join(&p)).unwrap(),
+            std::fs::read(whole.join(&p)).unwrap()
+        );
+    }
+    // A merge into one of its own inputs is refused; so are folders of different studies.
+    assert!(study::make_report(&shards, &shards[0]).is_err());
+    let other = tmp("other");
+    let mut s = Study::load(Path::new(TINY)).unwrap();
+    s.seed += 1;
+    study::run_study(
+        &s.plan().unwrap(),
+        &other,
+        &RunOptions {
+            shard: (2, 2),
+            ..quiet()
+        },
+    )
+    .unwrap();
+    assert!(study::make_report(&[shards[0].clone(), other], &tmp("bad-merge")).is_err());
+}
+
+fn perigrain(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_perigrain"));
+    c.args(args).stdin(Stdio::null());
+    c
+}
+
+fn row_count(dir: &Path) -> usize {
+    table::read_rows(&dir.join(table::TESTS_CSV)).map_or(0, |r| r.rows.len())
+}
+
+#[test]
+fn killed_studies_resume_with_every_test_exactly_once() {
+    let whole = unsharded("uninterrupted");
+    let dir = tmp("killed");
+    let d = dir.to_str().unwrap();
+    let mut kills = 0;
+    // One test at a time (about 0.1 s each), killed by SIGKILL once 2, then 5 rows are on disk.
+    for after in [2, 5] {
+        let mut child = perigrain(&["study", TINY, "--out", d, "--jobs", "1", "--quiet"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        while row_count(&dir) < after && start.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+        let n = row_count(&dir);
+        assert!(n >= after && n < SAMPLES, "killed after {n} rows");
+        kills += 1;
+    }
+    assert_eq!(kills, 2);
+    // A power cut in the middle of a row: a torn last line.
+    let csv = dir.join(table::TESTS_CSV);
+    let mut text = std::fs::read(&csv).unwrap();
+    text.extend_from_slice(b"sample,2,4,24,0.5,2,1234,3");
+    std::fs::write(&csv, &text).unwrap();
+    let out = perigrain(&["study", TINY, "--out", d, "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_each_test_once(&dir);
+    assert_eq!(rows(&dir, table::TESTS_CSV), rows(&whole, table::TESTS_CSV));
+    assert_eq!(
+        std::fs::read(dir.join("fits.json")).unwrap(),
+        std::fs::read(whole.join("fits.json")).unwrap()
+    );
+}
+
+#[test]
+fn a_second_study_on_the_same_folder_is_refused() {
+    let dir = tmp("locked");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lock = StudyLock::acquire(&dir).unwrap();
+    let out = perigrain(&["study", TINY, "--out", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("in use by another study"), "{err}");
+    assert!(!dir.join(table::TESTS_CSV).exists());
+    drop(lock);
+    // Once released (as the kernel does when a holder is killed), the folder is usable.
+    assert!(StudyLock::acquire(&dir).is_ok());
+}
+
+#[test]
+fn bad_studies_exit_with_status_2_and_name_the_place() {
+    let dir = tmp("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read_to_string(TINY).unwrap();
+    let cases = [
+        ("typo", good.replace("samples: 3", "sampels: 3"), "sampels"),
+        ("zero", good.replace("samples: 3", "samples: 0"), "samples"),
+        (
+            "axis",
+            good.replace("DOverD0([0.2, 1.0, 4.0])", "DOverD0([])"),
+            "sweep[0]",
+        ),
+        (
+            "threshold",
+            good.replace("start: 0.05", "start: 0.0"),
+            "thresholds",
+        ),
+        (
+            "scene",
+            good.replace("nodes_per_diameter: 24", "nodes_per_diameter: 0"),
+            "nodes_per_diameter",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let path = dir.join(format!("{name}.ron"));
+        std::fs::write(&path, text).unwrap();
+        let out = perigrain(&[
+            "study",
+            path.to_str().unwrap(),
+            "--out",
+            dir.join(name).to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains(needle) && err.contains(&*path.to_string_lossy()),
+            "{name}: {err}"
+        );
+    }
+    let out = perigrain(&["study", TINY, "--shard", "3/2"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
