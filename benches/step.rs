@@ -3,6 +3,7 @@
 //! bond updates per second (each bond counted once per step).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use perigrain::components::Precision;
 use perigrain::prelude::*;
 use perigrain::systems::forces::{bond_forces, bond_forces_csr};
 
@@ -33,10 +34,15 @@ fn bench_forces(c: &mut Criterion) {
             .num_threads(n)
             .build()
             .unwrap();
-        g.bench_function(format!("{n}_threads"), |b| {
-            pool.install(|| b.iter(|| bond_forces(&nodes.pos, &mut grid, &mut force, &mut smax)))
-        });
-        g.bench_function(format!("csr_{n}_threads"), |b| {
+        for (name, precision) in [("f32", Precision::F32), ("f64", Precision::F64)] {
+            grid.precision = precision;
+            g.bench_function(format!("grid_{name}_{n}_threads"), |b| {
+                pool.install(|| {
+                    b.iter(|| bond_forces(&nodes.pos, &mut grid, &mut force, &mut smax))
+                })
+            });
+        }
+        g.bench_function(format!("csr_f64_{n}_threads"), |b| {
             pool.install(|| b.iter(|| bond_forces_csr(&nodes.pos, bonds, &mut force, &mut smax)))
         });
     }

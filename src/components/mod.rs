@@ -13,4 +13,4 @@ pub use defect::Defect;
 pub use material::{ContactLaw, Material, Particle};
 pub use nodes::{Lattice, Nodes};
 pub use plate::{Measured, Plate, PlateForce};
-pub use stencil::StencilBonds;
+pub use stencil::{Precision, StencilBonds};

@@ -13,6 +13,8 @@ use crate::math::Real;
 /// [`Bonds::set_stiffness`](super::Bonds::set_stiffness) and [`Bonds::break_half`](super::Bonds::break_half).
 #[derive(Debug, Clone, Default)]
 pub struct StencilBonds {
+    /// Arithmetic of the force loop.
+    pub precision: Precision,
     /// Cells per padded row.
     pub width: usize,
     /// Padded rows.
@@ -32,6 +34,16 @@ pub struct StencilBonds {
     pub row_span: Vec<(u32, u32)>,
     /// Index into `k` of each CSR half-bond.
     pub k_index: Vec<u32>,
+    /// Reference bond vector `ξ` of each slot (m), for the `f32` loop.
+    pub slot_xi: Vec<[f32; 2]>,
+    /// `|ξ|` of each slot (m), for the `f32` loop.
+    pub slot_len: Vec<f32>,
+    /// Reference position of each cell (m).
+    pub x0: Vec<Real>,
+    /// Reference position of each cell (m).
+    pub y0: Vec<Real>,
+    /// Scratch of the `f32` loop: cell displacements, forces and max stretches.
+    pub scratch32: [Vec<f32>; 5],
     /// Scratch: cell positions (ghosts keep their reference position).
     pub x: Vec<Real>,
     /// Scratch: cell positions.
@@ -49,4 +61,16 @@ impl StencilBonds {
     pub fn cells(&self) -> usize {
         self.width * self.rows
     }
+}
+
+/// Arithmetic of the force loop.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// `f64` positions and sums.
+    F64,
+    /// `f32` displacements and sums, with the stretch computed from the displacement difference
+    /// (`s = (2ξ·Δu + Δu²) / (|ξ|(|η| + |ξ|))`, no cancellation), so its relative error is that of
+    /// `f32` (≈1e-7) whatever the strain; twice the SIMD lanes of `f64`.
+    #[default]
+    F32,
 }

@@ -44,6 +44,10 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         .collect();
     let mut nodes = Nodes::at_rest(ref_pos, d.node_mass);
     let mut bonds = build_bonds(&lattice, &d.stencil, d.bond_stiffness);
+    bonds.grid.precision = match scene.precision {
+        super::ForcePrecision::F32 => crate::components::Precision::F32,
+        super::ForcePrecision::F64 => crate::components::Precision::F64,
+    };
     let segments = sample_defects(&scene.defects, diameter, scene.seed);
     let theta = scene.body.grid_rotation();
     let cs = (theta.cos(), theta.sin());

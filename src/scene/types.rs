@@ -43,6 +43,21 @@ pub struct Scene {
     /// What is recorded and written.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Arithmetic of the bond force loop (default `F32`; `F64` for reference runs).
+    #[serde(default)]
+    pub precision: ForcePrecision,
+}
+
+/// Arithmetic of the bond force loop. `F32` computes each stretch from the displacement
+/// difference (no cancellation, relative error ≈1e-7) and sums in `f32`, at twice the SIMD width
+/// of `F64`; bond failure is always decided in `f64`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ForcePrecision {
+    /// `f32` displacements and sums.
+    #[default]
+    F32,
+    /// `f64` positions and sums.
+    F64,
 }
 
 fn default_name() -> String {

@@ -14,8 +14,11 @@ use crate::resources::{Clock, FailureStats};
 /// once). Both halves of a bond see bitwise-equal stretch, so they break in the same step.
 pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
     let mut broken_halves = 0u64;
+    // The force loop's max stretch may be computed in f32: scan a little below s0, then decide
+    // in f64 from the positions.
+    let filter = s0 * (1.0 - 1e-4);
     for i in 0..pos.len() {
-        if bonds.max_stretch[i] <= s0 {
+        if bonds.max_stretch[i] <= filter {
             continue;
         }
         for b in bonds.row(i) {

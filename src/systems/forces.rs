@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
 use super::MIN_NODES_PER_TASK;
-use crate::components::{Bonds, Nodes, StencilBonds};
+use crate::components::{Bonds, Nodes, Precision, StencilBonds};
 use crate::math::{Real, Vector};
 
 /// Grid rows per rayon task (a row of the reference disk is about 7 000 half-bonds).
@@ -15,6 +15,7 @@ const MIN_ROWS_PER_TASK: usize = 2;
 /// Guards the division by a bond's length for ghost bonds (stiffness 0), whose two cells could
 /// in principle coincide; real bonds are never that short.
 const TINY_LENGTH: Real = 1e-300;
+const TINY_LENGTH32: f32 = 1e-30;
 
 /// Sets `force[i] = Σ_j k_ij · s_ij · (x_j − x_i)/|x_j − x_i|` over the intact bonds of `i`, with
 /// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` (−∞ without
@@ -26,6 +27,19 @@ const TINY_LENGTH: Real = 1e-300;
 /// slot order, the order of its CSR row, so the result is the one [`bond_forces_csr`] gives (up to
 /// the sign of zero), whatever the thread count.
 pub fn bond_forces(
+    pos: &[Vector],
+    grid: &mut StencilBonds,
+    force: &mut [Vector],
+    max_stretch: &mut [Real],
+) {
+    match grid.precision {
+        Precision::F64 => bond_forces_f64(pos, grid, force, max_stretch),
+        Precision::F32 => bond_forces_f32(pos, grid, force, max_stretch),
+    }
+}
+
+/// [`bond_forces`] in `f64`.
+pub fn bond_forces_f64(
     pos: &[Vector],
     grid: &mut StencilBonds,
     force: &mut [Vector],
@@ -168,6 +182,120 @@ fn row_forces_body(row: &Row, fx: &mut [Real], fy: &mut [Real], smax: &mut [Real
     }
 }
 
+/// [`bond_forces`] in `f32`: displacements relative to the reference grid, the stretch from the
+/// displacement difference (`|η|² − |ξ|² = 2ξ·Δu + Δu²` has no cancellation), `f32` sums per
+/// node in slot order, 8 lanes with AVX2. Deterministic like the `f64` loop; within `f32`
+/// rounding of it (the tests bound the difference).
+pub fn bond_forces_f32(
+    pos: &[Vector],
+    grid: &mut StencilBonds,
+    force: &mut [Vector],
+    max_stretch: &mut [Real],
+) {
+    let n = pos.len();
+    assert_eq!(force.len(), n);
+    assert_eq!(max_stretch.len(), n);
+    assert_eq!(grid.cell_of_node.len(), n);
+    let StencilBonds { width, rows, pad, slot_offset, slot_xi, slot_len, k, cell_of_node, row_span, x0, y0, scratch32, .. } = grid;
+    let (w, rows, pad) = (*width, *rows, *pad);
+    let [ux, uy, fx, fy, smax] = scratch32;
+    for (p, &c) in pos.iter().zip(cell_of_node.iter()) {
+        let c = c as usize;
+        ux[c] = (p.x - x0[c]) as f32;
+        uy[c] = (p.y - y0[c]) as f32;
+    }
+    let cells = w * rows;
+    let (ux, uy, k): (&[f32], &[f32], &[f32]) = (ux, uy, k);
+    let wide = simd_available();
+    fx.par_chunks_mut(w)
+        .zip(fy.par_chunks_mut(w))
+        .zip(smax.par_chunks_mut(w))
+        .enumerate()
+        .skip(pad)
+        .take(rows.saturating_sub(2 * pad))
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each(|(r, ((fxr, fyr), smr))| {
+            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
+            if a == b {
+                return;
+            }
+            let row = Row32 { lo: r * w + a, len: b - a, cells, ux, uy, k, slot_offset, slot_xi, slot_len };
+            row_forces32(&row, &mut fxr[a..b], &mut fyr[a..b], &mut smr[a..b], wide);
+        });
+    let (fx, fy, smax): (&[f32], &[f32], &[f32]) = (fx, fy, smax);
+    force
+        .par_iter_mut()
+        .zip(max_stretch.par_iter_mut())
+        .zip(cell_of_node.par_iter())
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|((f, s), &c)| {
+            let c = c as usize;
+            *f = Vector::new(Real::from(fx[c]), Real::from(fy[c]));
+            *s = Real::from(smax[c]);
+        });
+}
+
+/// One grid row's inputs for the `f32` loop.
+struct Row32<'a> {
+    lo: usize,
+    len: usize,
+    cells: usize,
+    ux: &'a [f32],
+    uy: &'a [f32],
+    k: &'a [f32],
+    slot_offset: &'a [isize],
+    slot_xi: &'a [[f32; 2]],
+    slot_len: &'a [f32],
+}
+
+fn row_forces32(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32], wide: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if wide {
+        // SAFETY: `wide` is true only when the CPU reports AVX2 (`simd_available`), the one
+        // precondition of calling a function compiled for it.
+        unsafe { row_forces32_avx2(row, fx, fy, smax) };
+        return;
+    }
+    let _ = wide;
+    row_forces32_body(row, fx, fy, smax);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn row_forces32_avx2(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32]) {
+    row_forces32_body(row, fx, fy, smax);
+}
+
+#[inline(always)]
+fn row_forces32_body(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32]) {
+    let (lo, m) = (row.lo, row.len);
+    fx.fill(0.0);
+    fy.fill(0.0);
+    smax.fill(f32::NEG_INFINITY);
+    let uxc = &row.ux[lo..lo + m];
+    let uyc = &row.uy[lo..lo + m];
+    for (s, ((&o, &[xx, xy]), &l)) in row.slot_offset.iter().zip(row.slot_xi).zip(row.slot_len).enumerate() {
+        let j0 = (lo as isize + o) as usize;
+        let uxn = &row.ux[j0..j0 + m];
+        let uyn = &row.uy[j0..j0 + m];
+        let ks = &row.k[s * row.cells + lo..s * row.cells + lo + m];
+        for q in 0..m {
+            let dux = uxn[q] - uxc[q];
+            let duy = uyn[q] - uyc[q];
+            let dx = xx + dux;
+            let dy = xy + duy;
+            let len = (dx * dx + dy * dy).sqrt();
+            let st = (2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy)) / (l * (len + l));
+            let kk = ks[q];
+            let f = kk * st / if len > TINY_LENGTH32 { len } else { TINY_LENGTH32 };
+            fx[q] += dx * f;
+            fy[q] += dy * f;
+            let cand = if kk > 0.0 { st } else { f32::NEG_INFINITY };
+            smax[q] = if cand > smax[q] { cand } else { smax[q] };
+        }
+    }
+}
+
 /// The reference kernel on the CSR bonds: the same sums, node by node. Used by the tests to
 /// check [`bond_forces`], and by bodies that are not on a grid.
 pub fn bond_forces_csr(
@@ -246,7 +374,25 @@ mod tests {
         bond_forces_csr(&pos, &bonds, &mut f1, &mut s1);
         bond_forces(&pos, &mut bonds.grid, &mut f2, &mut s2);
         assert!(f1.iter().any(|f| f.length() > 0.0));
+        bonds.grid.precision = Precision::F64;
+        bond_forces(&pos, &mut bonds.grid, &mut f2, &mut s2);
         assert_eq!(f1, f2);
         assert_eq!(s1, s2);
+
+        // The f32 loop: within f32 rounding of the f64 sums. Scale: the largest single bond
+        // force, k·|s|max; 28 terms of relative error ~1e-7 each.
+        bonds.grid.precision = Precision::F32;
+        let (mut f3, mut s3) = (vec![Vector::ZERO; n], vec![0.0; n]);
+        bond_forces(&pos, &mut bonds.grid, &mut f3, &mut s3);
+        let smax = s1.iter().copied().filter(|s| s.is_finite()).fold(0.0, f64::max);
+        let scale = 1.5 * smax;
+        for i in 0..n {
+            assert!((f1[i] - f3[i]).length() <= 1e-5 * scale, "node {i}: {} vs {}", f1[i], f3[i]);
+            if s1[i].is_finite() {
+                assert!((s1[i] - s3[i]).abs() <= 1e-6 * smax.max(s1[i].abs()), "node {i}: {} vs {}", s1[i], s3[i]);
+            } else {
+                assert_eq!(s1[i], s3[i]);
+            }
+        }
     }
 }
