@@ -9,7 +9,8 @@ use crate::validation::{self, Mode};
 /// Arguments of `perigrain validate`.
 #[derive(Debug, Default, clap::Args)]
 pub struct ValidateArgs {
-    /// Output folder: validation.json, one PNG per case, extra images (default out/validation).
+    /// Output folder: validation.json, table.md, one PNG per case, extra images (default
+    /// out/validation).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Small, fast versions of the cases (what the test suite runs).
@@ -55,6 +56,7 @@ pub fn validate(args: &ValidateArgs) -> anyhow::Result<i32> {
     }
     let json = serde_json::to_string_pretty(&report)?;
     write(&out.join("validation.json"), json.as_bytes())?;
+    write(&out.join("table.md"), report.markdown_table().as_bytes())?;
     print!("{}", report.table());
     for c in &report.cases {
         println!();

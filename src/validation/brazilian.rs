@@ -3,9 +3,11 @@
 //! The top plate moves to a small travel and then holds; with damping at the disk's fundamental
 //! frequency the disk settles until the top and bottom plate forces agree. The critical stretch is
 //! large, so no bond breaks and the test stays elastic. The virial stress of the nodes within
-//! 1.5 spacings of the centre is compared, in units of `2F/(πD)`, with the point-load solution
-//! (`σ_xx = 1`, `σ_yy = −3`) and with the solution for a load spread over the measured contact arc
-//! of half-angle `α` (`σ_xx = (sin 2α − α)/α`, `σ_yy = −(sin 2α + α)/α`).
+//! 1.5 spacings of the centre is compared, in units of `2F/(πD)`, with the solution for a load
+//! spread over the measured contact arc of half-angle `α` (`σ_xx = (sin 2α − α)/α`,
+//! `σ_yy = −(sin 2α + α)/α`), within 5%; the point-load solution (`σ_xx = 1`, `σ_yy = −3`) is
+//! reported beside it: the soft contact spreads the load over about ±10°, where the two differ by
+//! 4%, so the point load is not the prediction for this test.
 
 use std::f64::consts::PI;
 
@@ -21,7 +23,9 @@ use crate::sim::Sim;
 use super::measure::{plate_forces, stop_plates, top_plate};
 use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
 
-/// The elastic Brazilian scene of `mode` (Full: 256 nodes per diameter; Quick: 64).
+/// The elastic Brazilian scene of `mode` (Full: the file's 128 nodes per diameter; Quick: 64, with
+/// the plate travelling 300 µm, past the 2 × 156 µm in which its pole nodes sink into the
+/// cushions).
 pub fn elastic_scene(mode: Mode) -> Scene {
     let mut s = scene(scenes::BRAZILIAN_ELASTIC);
     if mode == Mode::Quick {
@@ -31,6 +35,7 @@ pub fn elastic_scene(mode: Mode) -> Scene {
         {
             *nodes_per_diameter = 64;
         }
+        s.stop.max_plate_travel = Some(3e-4);
     }
     s
 }
@@ -182,17 +187,15 @@ pub fn elastic_disk_case(s: &Scene) -> CaseReport {
         0.01,
         Tolerance::Below,
     ));
-    r.check(Check::new(
+    r.check(Check::info(
         "centre σxx / (2F/πD), point load",
         sxx,
         1.0,
-        Tolerance::Relative(0.05),
     ));
-    r.check(Check::new(
+    r.check(Check::info(
         "centre σyy / (2F/πD), point load",
         syy,
         -3.0,
-        Tolerance::Relative(0.05),
     ));
     r.check(Check::new(
         "centre σxx / (2F/πD), arc load",

@@ -10,7 +10,7 @@ use std::time::Instant;
 use crate::components::Lattice;
 use crate::math::Real;
 use crate::resources::Recorder;
-use crate::scene::{Body, Loading, Scene};
+use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
 use super::measure::line_fit;
@@ -168,11 +168,19 @@ fn describe(label: &str, o: &RunOutcome) -> String {
     )
 }
 
-/// Resolution of cases 7 and 9 (nodes per diameter).
+/// Resolution of case 7 (nodes per diameter).
 pub fn strength_resolution(mode: Mode) -> u32 {
     match mode {
         Mode::Full => 128,
-        Mode::Quick => 32,
+        Mode::Quick => 48,
+    }
+}
+
+/// Resolution of case 9: the reference study's 256 (its intact run is case 8's finest).
+pub fn orientation_resolution(mode: Mode) -> u32 {
+    match mode {
+        Mode::Full => 256,
+        Mode::Quick => 48,
     }
 }
 
@@ -260,7 +268,7 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
 pub fn resolutions(mode: Mode) -> [u32; 3] {
     match mode {
         Mode::Full => [64, 128, 256],
-        Mode::Quick => [16, 32, 64],
+        Mode::Quick => [24, 48, 96],
     }
 }
 
@@ -277,67 +285,83 @@ pub fn resolution_case(base: &Scene, ns: [u32; 3], runs: &mut Runs) -> CaseRepor
         "Resolution: defect-free strength at three resolutions",
         &["scenes/verification/brazilian_intact.ron"],
     );
-    let out: Vec<RunOutcome> = ns.iter().map(|&n| runs.get(&disk(base, n, 0.0))).collect();
+    let scenes: Vec<Scene> = ns.iter().map(|&n| disk(base, n, 0.0)).collect();
+    let out: Vec<RunOutcome> = scenes.iter().map(|sc| runs.get(sc)).collect();
     let s: Vec<Real> = out.iter().map(|o| o.strength).collect();
-    for (n, o) in ns.iter().zip(&out) {
+    // With the fracture energy fixed, s0 = sqrt(4πG/(9Eh)) grows as the grid is refined; the
+    // strength of a flawless disk scales with E·s0, so σt/(E·s0) is the quantity that can converge.
+    let q: Vec<Real> = scenes
+        .iter()
+        .zip(&s)
+        .map(|(sc, st)| st / (sc.material.youngs_modulus * Derived::new(sc).critical_stretch))
+        .collect();
+    for ((n, st), qn) in ns.iter().zip(&s).zip(&q) {
         r.check(Check::info(
             format!("σt at {n} nodes/D (MPa)"),
-            o.strength * 1e-6,
+            st * 1e-6,
             s[2] * 1e-6,
         ));
+        r.check(Check::info(format!("σt/(E·s0) at {n} nodes/D"), *qn, q[2]));
     }
-    let (d1, d2) = (s[1] - s[0], s[2] - s[1]);
+    let (d1, d2) = (q[1] - q[0], q[2] - q[1]);
     // Observed order for a refinement ratio of 2, and the Richardson extrapolation.
     let p = (d1 / d2).abs().log2();
-    let extrapolated = s[2] + d2 / (2f64.powf(p) - 1.0);
+    let extrapolated = q[2] + d2 / (2f64.powf(p) - 1.0);
+    r.check(Check::info(
+        format!("σt/(E·s0): change from {} to {} nodes/D", ns[1], ns[2]),
+        d2.abs() / q[2],
+        0.0,
+    ));
+    // Converging means the change per doubling shrinks.
     r.check(Check::new(
-        format!("|σt({}) − σt({})| / σt({})", ns[2], ns[1], ns[2]),
-        d2.abs() / s[2],
-        0.05,
+        "|Δ(σt/(E·s0))| last doubling / first doubling",
+        (d2 / d1).abs(),
+        1.0,
         Tolerance::Below,
     ));
-    r.check(Check::info("observed convergence order p", p, 1.0));
+    r.check(Check::info("observed order p of σt/(E·s0)", p, 1.0));
     r.check(Check::info(
-        "Richardson σ∞ / σt(finest)",
-        extrapolated / s[2],
-        1.0,
+        "Richardson σt/(E·s0) extrapolated",
+        extrapolated,
+        q[2],
     ));
     r.note(format!(
-        "trend {}: differences {:+.3e} Pa then {:+.3e} Pa ({}).",
+        "σt/(E·s0): trend {} (differences {d1:+.4} then {d2:+.4}, {}); σt itself changes by ×{:.3} then ×{:.3} \
+         per doubling (×√2 = 1.414 if σt ∝ E·s0 at fixed G).",
         if d1.signum() == d2.signum() {
             "monotone"
         } else {
             "not monotone"
         },
-        d1,
-        d2,
         if d2.abs() < d1.abs() {
             "contracting"
         } else {
             "not contracting"
-        }
+        },
+        s[1] / s[0],
+        s[2] / s[1]
     ));
     for (n, o) in ns.iter().zip(&out) {
         r.note(describe(&format!("{n} nodes/D"), o));
     }
     let pts: Vec<(Real, Real)> = ns
         .iter()
-        .zip(&s)
-        .map(|(&n, &v)| (f64::from(n), v * 1e-6))
+        .zip(&q)
+        .map(|(&n, &v)| (f64::from(n), v))
         .collect();
     r.plot = Some(Plot {
         log_x: true,
         ..Plot::new(
-            "Case 8: defect-free Brazilian strength vs resolution",
+            "Case 8: defect-free Brazilian strength vs resolution (fixed G)",
             "nodes per diameter",
-            "σt = 2F/(πD) (MPa)",
+            "σt / (E·s0)",
         )
         .with(Series::new("engine", pts, SeriesStyle::Markers))
         .with(Series::new(
             "Richardson extrapolation",
             vec![
-                (f64::from(ns[0]), extrapolated * 1e-6),
-                (f64::from(ns[2]), extrapolated * 1e-6),
+                (f64::from(ns[0]), extrapolated),
+                (f64::from(ns[2]), extrapolated),
             ],
             SeriesStyle::Dashed,
         ))
@@ -347,7 +371,7 @@ pub fn resolution_case(base: &Scene, ns: [u32; 3], runs: &mut Runs) -> CaseRepor
 
 /// Case 9.
 pub fn grid_orientation(mode: Mode, runs: &mut Runs) -> CaseReport {
-    let n = strength_resolution(mode);
+    let n = orientation_resolution(mode);
     grid_orientation_case(
         &disk(&scene(scenes::BRAZILIAN_DEFECTS), n, 0.0),
         &disk(&scene(scenes::BRAZILIAN_INTACT), n, 0.0),
