@@ -248,8 +248,14 @@ fn a_second_study_on_the_same_folder_is_refused() {
     assert!(err.contains("in use by another study"), "{err}");
     assert!(!dir.join(table::TESTS_CSV).exists());
     drop(lock);
-    // Once released (as the kernel does when a holder is killed), the folder is usable.
-    assert!(StudyLock::acquire(&dir).is_ok());
+    // Once released (as the kernel does when a holder is killed), the folder is usable. Other
+    // tests spawn processes meanwhile: a fork that happens while the lock is open holds a copy of
+    // its descriptor until the child's exec closes it, so allow a moment for that.
+    let start = std::time::Instant::now();
+    while StudyLock::acquire(&dir).is_err() {
+        assert!(start.elapsed().as_secs() < 5, "the folder stays locked after the holder released it");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
 }
 
 #[test]
