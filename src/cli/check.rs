@@ -58,7 +58,7 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     );
     if let Some(t) = d.loading_time {
         println!(
-            "loading time     {:.6e} s = {:.0} steps = {:.1} transit times (plate travel D*s0 at the plate speed, a rough time to failure)",
+            "loading time     {:.6e} s = {:.0} steps = {:.1} transit times (estimated plate travel to the peak over the plate speed)",
             t,
             t / d.dt,
             t / d.transit_time

@@ -48,8 +48,12 @@ pub struct Derived {
     pub damping: f64,
     /// Time for a wave to cross the particle, `D / wave_speed` (s).
     pub transit_time: f64,
-    /// Rough time to failure, `D·s0 / plate_speed` (s): the plate travel to the peak is of the
-    /// order of `D·s0` for the Brazilian test.
+    /// Estimated time to failure (s): the plate travel to the peak over the plate speed. For the
+    /// Brazilian test the travel is the disk's own compression, about `2·s0·D`, plus both contacts'
+    /// (cushion) compression `2·a²/D`, with the contact half-width `a = (1.5·F·(D/2)/K)^(1/3)` of a
+    /// foundation of modulus `K` under the force `F = 0.72·E·s0·D` (the splitting load of the
+    /// defect-free disk, `σ_t ≈ 0.46·E·s0`, measured). Within 10% of the measured peak travel of
+    /// `scenes/brazilian_intact.ron`; defects make the real test shorter.
     pub loading_time: Option<f64>,
 }
 
@@ -94,7 +98,17 @@ impl Derived {
         let wave = (e / (rho * (1.0 - POISSON_RATIO * POISSON_RATIO))).sqrt();
         let omega0 = PI * bar / diameter;
         let loading_time = match scene.loading {
-            Loading::Brazilian { plate_speed } => Some(diameter * s0 / plate_speed),
+            Loading::Brazilian { plate_speed } => {
+                let force = 0.72 * e * s0 * diameter;
+                let k = scene.contact.stiffness * e / diameter;
+                let travel = if k > 0.0 {
+                    let a = (1.5 * force * 0.5 * diameter / k).cbrt().min(0.5 * diameter);
+                    2.0 * s0 * diameter + 2.0 * a * a / diameter
+                } else {
+                    2.0 * s0 * diameter
+                };
+                Some(travel / plate_speed)
+            }
             // Each grip moves at `grip_speed`: the strain reaches s0 after s0·L/(2v).
             Loading::Tension { grip_speed, .. } => Some(diameter * s0 / (2.0 * grip_speed)),
             Loading::Pulse { .. } => None,
