@@ -3,11 +3,8 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::components::Nodes;
+use crate::components::{Material, Nodes};
 use crate::resources::{Clock, EndCondition, EndReason, FailureStats, Recorder, Status};
-
-/// How often the (whole-body) finiteness check runs, in steps.
-const BLOW_UP_CHECK_EVERY: u64 = 100;
 
 /// Sets [`Status::ended`] when a condition of [`EndCondition`] is met.
 pub fn detect_end_of_test(
@@ -48,17 +45,30 @@ pub fn detect_end_of_test(
     }
 }
 
-/// Stops the run if a node position stops being finite.
-pub fn detect_blow_up(clock: Res<Clock>, mut status: ResMut<Status>, bodies: Query<&Nodes>) {
-    if clock.step % BLOW_UP_CHECK_EVERY != 0 || status.failure.is_some() {
+/// Node speed, as a fraction of the bar wave speed `sqrt(E/ρ)`, above which motion is taken for
+/// a numerical blow-up. Brittle fracture moves nodes at about `s0·c` (a few m/s); the fastest
+/// debris of the default Brazilian tests, single nodes squeezed out of the crushed zone under a
+/// plate, reach 0.05·c (264 m/s). An unstable time step grows the speed fivefold per step and
+/// passes 0.5·c within a few steps, before the bonds it breaks can pass it off as fracture.
+pub const RUNAWAY_SPEED_FRACTION: f64 = 0.5;
+
+/// Stops the run when the motion runs away (a node faster than [`RUNAWAY_SPEED_FRACTION`] of the
+/// bar wave speed) or a velocity is not finite. Checked every step: one pass over the
+/// velocities, about 1% of a step.
+pub fn detect_blow_up(clock: Res<Clock>, mut status: ResMut<Status>, bodies: Query<(&Nodes, &Material)>) {
+    if status.failure.is_some() {
         return;
     }
-    for nodes in &bodies {
-        if let Some(i) = nodes.pos.iter().position(|x| !x.is_finite()) {
+    for (nodes, material) in &bodies {
+        let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus / material.density;
+        // `!(v² < limit²)` is also true for NaN.
+        if let Some(i) = nodes.vel.iter().position(|v| !(v.length_squared() < limit2)) {
             status.ended = Some(EndReason::NumericalFailure);
             status.failure = Some(format!(
-                "node {i} has a non-finite position at step {}: the time step is probably above the stability limit \
-                 or the contact stiffness too high",
+                "node {i} moves at {:.3e} m/s, faster than half the bar wave speed ({:.3e} m/s), at step {}: the \
+                 time step is probably above the stability limit or the contact stiffness too high",
+                nodes.vel[i].length(),
+                limit2.sqrt(),
                 clock.step
             ));
             return;

@@ -1,0 +1,65 @@
+//! Numerical faults stop a run with a reason that names the step, and the CLI keeps the outputs,
+//! marked failed.
+
+mod common;
+
+use perigrain::prelude::*;
+
+#[test]
+fn a_time_step_above_the_stability_limit_is_caught_as_a_numerical_failure() {
+    let mut scene = common::ok_scene("small_intact.ron");
+    // Bonds that do not break, so the instability cannot pass for fracture (with breakable bonds
+    // it breaks them and ends as a force drop: which is why a scene cannot ask for such a dt).
+    scene.material.fracture = perigrain::scene::Fracture::CriticalStretch(0.99);
+    let mut sim = Sim::from_scene(&scene).unwrap();
+    // What a scene can no longer ask for (validation refuses it): 2.5 times the stability limit.
+    let dt_crit = sim.derived().dt_critical;
+    sim.world.resource_mut::<Clock>().dt = 2.5 * dt_crit;
+    let reason = sim.run();
+    assert_eq!(reason, EndReason::NumericalFailure);
+    let status = sim.world.resource::<Status>();
+    let msg = status.failure.clone().unwrap();
+    assert!(msg.contains("step") && msg.contains("time step"), "{msg}");
+    // Caught long before the step cap: the blow-up is exponential.
+    assert!(
+        sim.clock().step < 5_000,
+        "caught only at step {}",
+        sim.clock().step
+    );
+}
+
+#[test]
+fn a_failed_run_exits_1_and_keeps_its_outputs_marked_failed() {
+    let out = common::temp_dir("failed-run");
+    let scene_path = out.join("tiny_modulus.ron");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/scenes/ok/small_intact.ron"
+    ))
+    .unwrap()
+    .replace("youngs_modulus: 70e9", "youngs_modulus: 1e-300")
+    .replace("fracture: Energy(5.9)", "fracture: CriticalStretch(0.001)");
+    std::fs::write(&scene_path, text).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_perigrain"))
+        .args([
+            "run",
+            scene_path.to_str().unwrap(),
+            "--out",
+            out.join("run").to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert_eq!(summary["end_reason"], "numerical_failure");
+    assert!(out.join("run/force.csv").exists() && out.join("run/damage.png").exists());
+}
