@@ -274,3 +274,33 @@ fn the_smallest_modulus_governs_where_defects_overlap() {
     assert!(!weakened.is_empty());
     assert!(weakened.iter().all(|&s| s == 0.1 * k));
 }
+
+#[test]
+fn a_rotated_grid_at_rest_feels_no_bond_force_in_either_precision() {
+    // Regression (issue 4): the f32 loop once measured displacements from the unrotated grid, so
+    // the rotation itself counted as a displacement and cost f32 precision.
+    for precision in [
+        perigrain::scene::ForcePrecision::F32,
+        perigrain::scene::ForcePrecision::F64,
+    ] {
+        let mut scene = ok_scene("small_defective.ron");
+        scene.precision = precision;
+        if let perigrain::scene::Body::Disk { grid_rotation, .. } = &mut scene.body {
+            *grid_rotation = 30.0;
+        }
+        let mut sim = Sim::from_scene(&scene).unwrap();
+        let k = sim.derived().bond_stiffness;
+        let s0 = sim.derived().critical_stretch;
+        sim.world
+            .run_system_cached(perigrain::systems::forces::accumulate_bond_forces)
+            .unwrap();
+        let (nodes, _) = sim.body();
+        let worst = nodes.force.iter().map(|f| f.length()).fold(0.0, f64::max);
+        // A bond at the critical stretch carries k·s0; rounding at rest must stay far below that.
+        assert!(
+            worst < 1e-4 * k * s0,
+            "{precision:?}: largest force at rest {worst:e} N/m (k·s0 = {:e})",
+            k * s0
+        );
+    }
+}

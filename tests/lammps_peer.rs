@@ -10,18 +10,24 @@
 //! weight for the bonds within half a spacing of the horizon, with per-atom mass density; the
 //! engine solves the same discrete equations with `edge_weights: Linear`, `c_LAMMPS = c/dx` (its
 //! atoms have the volume `dx³`, the engine's nodes `dx²` per unit thickness) and the same time
-//! step. What remains is floating-point order and the engine's `f32` bond stiffness (relative
-//! 6e-8), so the two fields must agree to 1e-5 of their largest value.
+//! step. With the engine's `f64` force loop (`precision: F64`, the default here) what remains is the
+//! order of floating-point sums and the `f32` storage of the bond stiffness (relative 6e-8): the
+//! displacements and velocities must agree to 1e-6 of their largest value (measured after 500
+//! steps: 1.5e-8 and 1.1e-7). `PERIGRAIN_PEER_PRECISION=F32` runs the engine's default `f32` loop,
+//! judged at 1e-5 and 1e-4 (measured: 3.3e-7 and 2.9e-5: `f32` sums of bond forces that nearly
+//! cancel).
 
 use std::path::Path;
 use std::process::Command;
 
 use perigrain::prelude::*;
 
-/// Relative agreement required between the two codes' fields.
-const TOLERANCE: f64 = 1e-5;
+/// Relative agreement required of the displacement and velocity fields, `f64` engine loop.
+const TOLERANCE_F64: (f64, f64) = (1e-6, 1e-6);
+/// The same with the engine's `f32` loop.
+const TOLERANCE_F32: (f64, f64) = (1e-5, 1e-4);
 
-fn scene(nx: u32, ny: u32, dx: f64, w: f64, dt: f64, steps: u64) -> Scene {
+fn scene(nx: u32, ny: u32, dx: f64, w: f64, dt: f64, steps: u64, precision: &str) -> Scene {
     let text = format!(
         "Scene(version: 1, name: \"lammps_peer\",
             body: Rect(width: {}, height: {}, spacing: {dx:e}, horizon_factor: 3.015),
@@ -29,7 +35,7 @@ fn scene(nx: u32, ny: u32, dx: f64, w: f64, dt: f64, steps: u64) -> Scene {
                        edge_weights: Linear),
             loading: Pulse(velocity: 1.0, width: {w:e}, centre: 0.0),
             contact: (stiffness: 0.0), damping: (ratio: 0.0), time_step: Fixed({dt:e}),
-            stop: (force_below_peak_fraction: None, max_steps: {steps}))",
+            stop: (force_below_peak_fraction: None, max_steps: {steps}), precision: {precision})",
         f64::from(nx) * dx,
         f64::from(ny) * dx,
     );
@@ -43,8 +49,11 @@ fn elastic_wave_in_a_one_layer_slab_matches_lammps_peri_pmb() {
         eprintln!("lmp not found: skipped (install with `apt-get install -y lammps`)");
         return;
     }
-    let (nx, ny, dx, w, dt, steps) = (201, 21, 1e-4, 2e-3, 1e-8, 500);
-    let s = scene(nx, ny, dx, w, dt, steps);
+    let steps: u64 = std::env::var("PERIGRAIN_PEER_STEPS").map_or(500, |s| s.parse().unwrap());
+    let (nx, ny, dx, w, dt) = (201, 21, 1e-4, 2e-3, 1e-8);
+    // `PERIGRAIN_PEER_PRECISION=F32` runs the engine's default f32 force loop instead.
+    let precision = std::env::var("PERIGRAIN_PEER_PRECISION").unwrap_or_else(|_| "F64".into());
+    let s = scene(nx, ny, dx, w, dt, steps, &precision);
     let mut sim = Sim::from_scene(&s).unwrap();
     let c = sim.derived().micromodulus;
     sim.run_steps(steps);
@@ -115,11 +124,16 @@ fn elastic_wave_in_a_one_layer_slab_matches_lammps_peri_pmb() {
         vmax = vmax.max(v.length());
     }
     eprintln!(
-        "after {steps} steps: max |u| = {umax:.4e} m, max |Δu| = {du:.3e} m ({:.2e} relative); \
+        "{precision} force loop, after {steps} steps: max |u| = {umax:.4e} m, max |Δu| = {du:.3e} m ({:.2e} relative); \
          max |v| = {vmax:.4e} m/s, max |Δv| = {dv:.3e} m/s ({:.2e} relative)",
         du / umax,
         dv / vmax
     );
-    assert!(du / umax < TOLERANCE && dv / vmax < TOLERANCE);
+    let (tu, tv) = if precision == "F32" {
+        TOLERANCE_F32
+    } else {
+        TOLERANCE_F64
+    };
+    assert!(du / umax < tu && dv / vmax < tv);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -253,7 +253,10 @@ fn a_second_study_on_the_same_folder_is_refused() {
     // its descriptor until the child's exec closes it, so allow a moment for that.
     let start = std::time::Instant::now();
     while StudyLock::acquire(&dir).is_err() {
-        assert!(start.elapsed().as_secs() < 5, "the folder stays locked after the holder released it");
+        assert!(
+            start.elapsed().as_secs() < 5,
+            "the folder stays locked after the holder released it"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
 }

@@ -61,6 +61,22 @@ impl StencilBonds {
     pub fn cells(&self) -> usize {
         self.width * self.rows
     }
+
+    /// Rotates the grid's reference frame by the angle of `(cos θ, sin θ)` about the origin, as
+    /// the body's reference positions were: the `f32` loop measures displacements from these
+    /// reference positions and needs them, and its bond vectors, in the body's frame, or the
+    /// rotation itself would count as displacement (and cost `f32` precision).
+    pub fn rotate(&mut self, (c, s): (Real, Real)) {
+        let rot = |x: Real, y: Real| (c * x - s * y, s * x + c * y);
+        for i in 0..self.x0.len() {
+            (self.x0[i], self.y0[i]) = rot(self.x0[i], self.y0[i]);
+            (self.x[i], self.y[i]) = rot(self.x[i], self.y[i]);
+        }
+        for xi in &mut self.slot_xi {
+            let (a, b) = rot(Real::from(xi[0]), Real::from(xi[1]));
+            *xi = [a as f32, b as f32];
+        }
+    }
 }
 
 /// Arithmetic of the force loop.

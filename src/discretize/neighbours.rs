@@ -86,8 +86,19 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
     }
     let grid = StencilBonds {
         precision: Default::default(),
-        slot_xi: stencil.iter().map(|&(di, dj)| [(f64::from(di) * lattice.spacing) as f32, (f64::from(dj) * lattice.spacing) as f32]).collect(),
-        slot_len: stencil.iter().map(|&(di, dj)| (f64::from(di * di + dj * dj).sqrt() * lattice.spacing) as f32).collect(),
+        slot_xi: stencil
+            .iter()
+            .map(|&(di, dj)| {
+                [
+                    (f64::from(di) * lattice.spacing) as f32,
+                    (f64::from(dj) * lattice.spacing) as f32,
+                ]
+            })
+            .collect(),
+        slot_len: stencil
+            .iter()
+            .map(|&(di, dj)| (f64::from(di * di + dj * dj).sqrt() * lattice.spacing) as f32)
+            .collect(),
         x0: x.clone(),
         y0: y.clone(),
         scratch32: std::array::from_fn(|_| vec![0.0f32; cells]),

@@ -102,7 +102,9 @@ impl Derived {
                 let force = 0.72 * e * s0 * diameter;
                 let k = scene.contact.stiffness * e / diameter;
                 let travel = if k > 0.0 {
-                    let a = (1.5 * force * 0.5 * diameter / k).cbrt().min(0.5 * diameter);
+                    let a = (1.5 * force * 0.5 * diameter / k)
+                        .cbrt()
+                        .min(0.5 * diameter);
                     2.0 * s0 * diameter + 2.0 * a * a / diameter
                 } else {
                     2.0 * s0 * diameter

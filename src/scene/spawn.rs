@@ -86,6 +86,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             *x = rotate(*x, cs);
         }
         nodes.pos.clone_from(&nodes.ref_pos);
+        bonds.grid.rotate(cs);
     }
     if let Loading::Pulse {
         velocity,

@@ -55,14 +55,23 @@ pub const RUNAWAY_SPEED_FRACTION: f64 = 0.5;
 /// Stops the run when the motion runs away (a node faster than [`RUNAWAY_SPEED_FRACTION`] of the
 /// bar wave speed) or a velocity is not finite. Checked every step: one pass over the
 /// velocities, about 1% of a step.
-pub fn detect_blow_up(clock: Res<Clock>, mut status: ResMut<Status>, bodies: Query<(&Nodes, &Material)>) {
+pub fn detect_blow_up(
+    clock: Res<Clock>,
+    mut status: ResMut<Status>,
+    bodies: Query<(&Nodes, &Material)>,
+) {
     if status.failure.is_some() {
         return;
     }
     for (nodes, material) in &bodies {
-        let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus / material.density;
+        let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus
+            / material.density;
         // `!(v² < limit²)` is also true for NaN.
-        if let Some(i) = nodes.vel.iter().position(|v| !(v.length_squared() < limit2)) {
+        if let Some(i) = nodes
+            .vel
+            .iter()
+            .position(|v| !(v.length_squared() < limit2))
+        {
             status.ended = Some(EndReason::NumericalFailure);
             status.failure = Some(format!(
                 "node {i} moves at {:.3e} m/s, faster than half the bar wave speed ({:.3e} m/s), at step {}: the \

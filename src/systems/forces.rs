@@ -196,7 +196,21 @@ pub fn bond_forces_f32(
     assert_eq!(force.len(), n);
     assert_eq!(max_stretch.len(), n);
     assert_eq!(grid.cell_of_node.len(), n);
-    let StencilBonds { width, rows, pad, slot_offset, slot_xi, slot_len, k, cell_of_node, row_span, x0, y0, scratch32, .. } = grid;
+    let StencilBonds {
+        width,
+        rows,
+        pad,
+        slot_offset,
+        slot_xi,
+        slot_len,
+        k,
+        cell_of_node,
+        row_span,
+        x0,
+        y0,
+        scratch32,
+        ..
+    } = grid;
     let (w, rows, pad) = (*width, *rows, *pad);
     let [ux, uy, fx, fy, smax] = scratch32;
     for (p, &c) in pos.iter().zip(cell_of_node.iter()) {
@@ -219,7 +233,17 @@ pub fn bond_forces_f32(
             if a == b {
                 return;
             }
-            let row = Row32 { lo: r * w + a, len: b - a, cells, ux, uy, k, slot_offset, slot_xi, slot_len };
+            let row = Row32 {
+                lo: r * w + a,
+                len: b - a,
+                cells,
+                ux,
+                uy,
+                k,
+                slot_offset,
+                slot_xi,
+                slot_len,
+            };
             row_forces32(&row, &mut fxr[a..b], &mut fyr[a..b], &mut smr[a..b], wide);
         });
     let (fx, fy, smax): (&[f32], &[f32], &[f32]) = (fx, fy, smax);
@@ -274,7 +298,13 @@ fn row_forces32_body(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f3
     smax.fill(f32::NEG_INFINITY);
     let uxc = &row.ux[lo..lo + m];
     let uyc = &row.uy[lo..lo + m];
-    for (s, ((&o, &[xx, xy]), &l)) in row.slot_offset.iter().zip(row.slot_xi).zip(row.slot_len).enumerate() {
+    for (s, ((&o, &[xx, xy]), &l)) in row
+        .slot_offset
+        .iter()
+        .zip(row.slot_xi)
+        .zip(row.slot_len)
+        .enumerate()
+    {
         let j0 = (lo as isize + o) as usize;
         let uxn = &row.ux[j0..j0 + m];
         let uyn = &row.uy[j0..j0 + m];
@@ -287,7 +317,12 @@ fn row_forces32_body(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f3
             let len = (dx * dx + dy * dy).sqrt();
             let st = (2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy)) / (l * (len + l));
             let kk = ks[q];
-            let f = kk * st / if len > TINY_LENGTH32 { len } else { TINY_LENGTH32 };
+            let f = kk * st
+                / if len > TINY_LENGTH32 {
+                    len
+                } else {
+                    TINY_LENGTH32
+                };
             fx[q] += dx * f;
             fy[q] += dy * f;
             let cand = if kk > 0.0 { st } else { f32::NEG_INFINITY };
@@ -384,12 +419,26 @@ mod tests {
         bonds.grid.precision = Precision::F32;
         let (mut f3, mut s3) = (vec![Vector::ZERO; n], vec![0.0; n]);
         bond_forces(&pos, &mut bonds.grid, &mut f3, &mut s3);
-        let smax = s1.iter().copied().filter(|s| s.is_finite()).fold(0.0, f64::max);
+        let smax = s1
+            .iter()
+            .copied()
+            .filter(|s| s.is_finite())
+            .fold(0.0, f64::max);
         let scale = 1.5 * smax;
         for i in 0..n {
-            assert!((f1[i] - f3[i]).length() <= 1e-5 * scale, "node {i}: {} vs {}", f1[i], f3[i]);
+            assert!(
+                (f1[i] - f3[i]).length() <= 1e-5 * scale,
+                "node {i}: {} vs {}",
+                f1[i],
+                f3[i]
+            );
             if s1[i].is_finite() {
-                assert!((s1[i] - s3[i]).abs() <= 1e-6 * smax.max(s1[i].abs()), "node {i}: {} vs {}", s1[i], s3[i]);
+                assert!(
+                    (s1[i] - s3[i]).abs() <= 1e-6 * smax.max(s1[i].abs()),
+                    "node {i}: {} vs {}",
+                    s1[i],
+                    s3[i]
+                );
             } else {
                 assert_eq!(s1[i], s3[i]);
             }

@@ -187,16 +187,8 @@ pub fn elastic_disk_case(s: &Scene) -> CaseReport {
         0.01,
         Tolerance::Below,
     ));
-    r.check(Check::info(
-        "centre σxx / (2F/πD), point load",
-        sxx,
-        1.0,
-    ));
-    r.check(Check::info(
-        "centre σyy / (2F/πD), point load",
-        syy,
-        -3.0,
-    ));
+    r.check(Check::info("centre σxx / (2F/πD), point load", sxx, 1.0));
+    r.check(Check::info("centre σyy / (2F/πD), point load", syy, -3.0));
     r.check(Check::new(
         "centre σxx / (2F/πD), arc load",
         sxx,
