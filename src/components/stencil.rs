@@ -32,6 +32,9 @@ pub struct StencilBonds {
     /// Columns `[first, last + 1)` of each padded row that hold nodes (empty for ghost rows):
     /// the loop skips the ghosts outside them.
     pub row_span: Vec<(u32, u32)>,
+    /// Nodes of padded row `r`: `row_nodes[r]..row_nodes[r + 1]` (nodes are numbered in cell
+    /// order), so copying positions into the grid is parallel by rows.
+    pub row_nodes: Vec<u32>,
     /// Index into `k` of each CSR half-bond.
     pub k_index: Vec<u32>,
     /// Reference bond vector `ξ` of each slot (m), for the `f32` loop.

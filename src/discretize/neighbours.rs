@@ -84,7 +84,20 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             (span.0.min(q), span.1.max(q + 1))
         };
     }
+    let cell_of_node: Vec<u32> = lattice.cell.iter().map(|c| cell_of(*c) as u32).collect();
+    assert!(
+        cell_of_node.windows(2).all(|w| w[0] < w[1]),
+        "nodes must be numbered in row-major cell order"
+    );
+    let mut row_nodes = vec![0u32; rows + 1];
+    for &c in &cell_of_node {
+        row_nodes[c as usize / width + 1] += 1;
+    }
+    for r in 0..rows {
+        row_nodes[r + 1] += row_nodes[r];
+    }
     let grid = StencilBonds {
+        row_nodes,
         precision: Default::default(),
         slot_xi: stencil
             .iter()
@@ -114,7 +127,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             .map(|&(di, dj)| 1.0 / (f64::from(di * di + dj * dj).sqrt() * lattice.spacing))
             .collect(),
         k,
-        cell_of_node: lattice.cell.iter().map(|c| cell_of(*c) as u32).collect(),
+        cell_of_node,
         row_span,
         k_index,
         x,

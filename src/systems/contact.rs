@@ -2,9 +2,14 @@
 //! [`StepSystems::Contact`](crate::sim::StepSystems::Contact), after the bond forces.
 
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 
 use crate::components::{ContactLaw, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
+
+/// Nodes per task of the contact pass; the partial sums of these fixed chunks are added in chunk
+/// order, so the reaction does not depend on the thread count.
+const CONTACT_CHUNK: usize = 4096;
 
 /// Adds the contact forces of `plate` to the nodes that touch it and returns the reaction.
 ///
@@ -12,8 +17,30 @@ use crate::math::{Real, Vector};
 /// `δ = radius − (x − p)·n`. Where `δ > 0` it gets the normal force `k_c·δ` along `n` and the
 /// tangential force `−min(μ·k_c·δ, η·|v_t|)·sign(v_t)`, with `v_t` its velocity along the plate
 /// relative to the plate: viscous for slow sliding, Coulomb once `η·|v_t|` reaches `μ·f_n`.
-/// Nodes are visited in index order, so the sums are the same on every run.
+/// `scratch` holds the per-chunk sums (reused, so the step allocates nothing once warm).
 pub fn plate_contact(
+    pos: &[Vector],
+    vel: &[Vector],
+    force: &mut [Vector],
+    law: &ContactLaw,
+    plate: &Plate,
+    scratch: &mut Vec<PlateForce>,
+) -> PlateForce {
+    pos.par_chunks(CONTACT_CHUNK)
+        .zip(vel.par_chunks(CONTACT_CHUNK))
+        .zip(force.par_chunks_mut(CONTACT_CHUNK))
+        .map(|((p, v), f)| contact_chunk(p, v, f, law, plate))
+        .collect_into_vec(scratch);
+    scratch
+        .iter()
+        .fold(PlateForce::default(), |a, r| PlateForce {
+            normal: a.normal + r.normal,
+            tangential: a.tangential + r.tangential,
+            contacts: a.contacts + r.contacts,
+        })
+}
+
+fn contact_chunk(
     pos: &[Vector],
     vel: &[Vector],
     force: &mut [Vector],
@@ -43,6 +70,7 @@ pub fn plate_contact(
 pub fn apply_plate_contact(
     mut bodies: Query<(&mut Nodes, &ContactLaw)>,
     mut plates: Query<(&Plate, &mut PlateForce)>,
+    mut scratch: Local<Vec<PlateForce>>,
 ) {
     for (_, mut reaction) in &mut plates {
         *reaction = PlateForce::default();
@@ -52,7 +80,7 @@ pub fn apply_plate_contact(
             pos, vel, force, ..
         } = &mut *nodes;
         for (plate, mut reaction) in &mut plates {
-            let r = plate_contact(pos, vel, force, law, plate);
+            let r = plate_contact(pos, vel, force, law, plate, &mut scratch);
             reaction.normal += r.normal;
             reaction.tangential += r.tangential;
             reaction.contacts += r.contacts;
@@ -92,7 +120,14 @@ mod tests {
         let plate = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
         let pos = [Vector::new(0.0, 0.8), Vector::new(3.0, 0.0)];
         let mut f = [Vector::ZERO; 2];
-        let r = plate_contact(&pos, &[Vector::ZERO; 2], &mut f, &law(), &plate);
+        let r = plate_contact(
+            &pos,
+            &[Vector::ZERO; 2],
+            &mut f,
+            &law(),
+            &plate,
+            &mut Vec::new(),
+        );
         // overlap = 0.5 − (0.8 − 1)·(−1) = 0.3, force 10·0.3 downwards; the far node is untouched.
         assert!((f[0].y + 3.0).abs() < 1e-12 && f[0].x == 0.0);
         assert_eq!(f[1], Vector::ZERO);
@@ -106,11 +141,25 @@ mod tests {
         let pos = [Vector::new(0.0, 0.8)];
         let mut f = [Vector::ZERO];
         // Fast sliding: viscous force 100·1 ≫ μ·f_n = 1.5, so friction is 1.5 against the motion.
-        plate_contact(&pos, &[Vector::new(1.0, 0.0)], &mut f, &law(), &plate);
+        plate_contact(
+            &pos,
+            &[Vector::new(1.0, 0.0)],
+            &mut f,
+            &law(),
+            &plate,
+            &mut Vec::new(),
+        );
         assert!((f[0].x + 1.5).abs() < 1e-12);
         // Slow sliding: viscous 100·0.001 = 0.1 < 1.5.
         let mut f = [Vector::ZERO];
-        plate_contact(&pos, &[Vector::new(0.001, 0.0)], &mut f, &law(), &plate);
+        plate_contact(
+            &pos,
+            &[Vector::new(0.001, 0.0)],
+            &mut f,
+            &law(),
+            &plate,
+            &mut Vec::new(),
+        );
         assert!((f[0].x + 0.1).abs() < 1e-12);
     }
 }

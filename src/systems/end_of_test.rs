@@ -3,7 +3,10 @@
 
 use bevy_ecs::prelude::*;
 
+use rayon::prelude::*;
+
 use crate::components::{Material, Nodes};
+use crate::math::Vector;
 use crate::resources::{Clock, EndCondition, EndReason, FailureStats, Recorder, Status};
 
 /// Sets [`Status::ended`] when a condition of [`EndCondition`] is met.
@@ -66,12 +69,12 @@ pub fn detect_blow_up(
     for (nodes, material) in &bodies {
         let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus
             / material.density;
-        // `!(v² < limit²)` is also true for NaN.
-        if let Some(i) = nodes
-            .vel
-            .iter()
-            .position(|v| !(v.length_squared() < limit2))
-        {
+        // `!(v² < limit²)` is also true for NaN. A parallel scan, then the first culprit in order.
+        let runaway = |v: &Vector| !(v.length_squared() < limit2);
+        if !nodes.vel.par_iter().with_min_len(4096).any(runaway) {
+            continue;
+        }
+        if let Some(i) = nodes.vel.iter().position(runaway) {
             status.ended = Some(EndReason::NumericalFailure);
             status.failure = Some(format!(
                 "node {i} moves at {:.3e} m/s, faster than half the bar wave speed ({:.3e} m/s), at step {}: the \

@@ -58,6 +58,7 @@ pub fn bond_forces_f64(
         k,
         cell_of_node,
         row_span,
+        row_nodes,
         x,
         y,
         fx,
@@ -66,10 +67,17 @@ pub fn bond_forces_f64(
         ..
     } = grid;
     let (w, rows, pad) = (*width, *rows, *pad);
-    for (p, &c) in pos.iter().zip(cell_of_node.iter()) {
-        x[c as usize] = p.x;
-        y[c as usize] = p.y;
-    }
+    x.par_chunks_mut(w)
+        .zip(y.par_chunks_mut(w))
+        .enumerate()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each(|(r, (xr, yr))| {
+            for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
+                let q = cell_of_node[n] as usize - r * w;
+                xr[q] = pos[n].x;
+                yr[q] = pos[n].y;
+            }
+        });
     let cells = w * rows;
     let (x, y, k): (&[Real], &[Real], &[f32]) = (x, y, k);
     let wide = simd_available();
@@ -206,6 +214,7 @@ pub fn bond_forces_f32(
         k,
         cell_of_node,
         row_span,
+        row_nodes,
         x0,
         y0,
         scratch32,
@@ -213,11 +222,18 @@ pub fn bond_forces_f32(
     } = grid;
     let (w, rows, pad) = (*width, *rows, *pad);
     let [ux, uy, fx, fy, smax] = scratch32;
-    for (p, &c) in pos.iter().zip(cell_of_node.iter()) {
-        let c = c as usize;
-        ux[c] = (p.x - x0[c]) as f32;
-        uy[c] = (p.y - y0[c]) as f32;
-    }
+    ux.par_chunks_mut(w)
+        .zip(uy.par_chunks_mut(w))
+        .enumerate()
+        .with_min_len(MIN_ROWS_PER_TASK)
+        .for_each(|(r, (uxr, uyr))| {
+            for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
+                let c = cell_of_node[n] as usize;
+                let q = c - r * w;
+                uxr[q] = (pos[n].x - x0[c]) as f32;
+                uyr[q] = (pos[n].y - y0[c]) as f32;
+            }
+        });
     let cells = w * rows;
     let (ux, uy, k): (&[f32], &[f32], &[f32]) = (ux, uy, k);
     let wide = simd_available();
