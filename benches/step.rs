@@ -65,9 +65,87 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// Bytes the bond state takes per bond (CSR of record + the grid mirror), printed once.
+fn report_memory(sim: &Sim) {
+    let (nodes, b) = sim.body();
+    let csr = b.offsets.capacity() * 4
+        + b.neighbor.capacity() * 4
+        + b.rest_len.capacity() * 8
+        + b.stiffness.capacity() * 8
+        + b.intact.capacity()
+        + b.len_class.capacity()
+        + b.max_stretch.capacity() * 8
+        + b.broken.capacity() * 4;
+    let g = &b.grid;
+    let grid = g.k.capacity() * 4
+        + g.k_index.capacity() * 4
+        + g.cell_of_node.capacity() * 4
+        + (g.x.capacity() + g.y.capacity() + g.x0.capacity() + g.y0.capacity()) * 8
+        + (g.fx.capacity() + g.fy.capacity() + g.smax.capacity()) * 8
+        + g.scratch32.iter().map(|v| v.capacity() * 4).sum::<usize>();
+    let bonds = b.bond_count() as f64;
+    eprintln!(
+        "memory: {:.1} bytes per bond in all ({:.1} CSR of record, {:.1} grid mirror; the force loop streams {:.1}), {} nodes",
+        (csr + grid) as f64 / bonds,
+        csr as f64 / bonds,
+        grid as f64 / bonds,
+        g.k.len() as f64 * 4.0 / bonds,
+        nodes.len()
+    );
+}
+
+/// One whole Brazilian test (the defect-free disk of `scenes/brazilian_intact.ron`) at 128 nodes
+/// per diameter: steps per second and bond updates per second of a real run to its end.
+fn bench_whole_test(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/brazilian_intact.ron");
+    let mut scene = perigrain::scene::load(&path).expect("shipped scene");
+    let perigrain::scene::Body::Disk {
+        nodes_per_diameter, ..
+    } = &mut scene.body
+    else {
+        unreachable!("a disk")
+    };
+    *nodes_per_diameter = 128;
+    let probe = {
+        let mut sim = Sim::from_scene(&scene).unwrap();
+        report_memory(&sim);
+        sim.run();
+        (sim.clock().step, sim.body().1.bond_count() as u64)
+    };
+    eprintln!(
+        "whole test at 128 nodes/D: {} steps, {} bonds",
+        probe.0, probe.1
+    );
+    let mut g = c.benchmark_group("whole_test/128");
+    g.sample_size(10)
+        .measurement_time(std::time::Duration::from_secs(30));
+    // Elements = bond updates of the whole test, so criterion's rate is bond updates per second.
+    g.throughput(Throughput::Elements(probe.0 * probe.1));
+    for n in thread_counts() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
+        g.bench_function(format!("{n}_threads"), |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    let mut sim = Sim::from_scene(&scene).unwrap();
+                    sim.run()
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(5));
     targets = bench_forces, bench_step
 }
-criterion_main!(benches);
+criterion_group! {
+    name = whole;
+    config = Criterion::default();
+    targets = bench_whole_test
+}
+criterion_main!(benches, whole);
