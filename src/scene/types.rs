@@ -352,13 +352,15 @@ impl Default for ContactSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DampingSpec {
-    /// Fraction of critical damping for `ω0` (default 0.5; 0 turns damping off).
+    /// Fraction of critical damping for `ω0` (default 0.02; 0 turns damping off). Light on
+    /// purpose: mass-proportional damping pushes back on the moving half of a loaded body with
+    /// about `γ·M·v/2`, a quarter of the Brazilian peak force at ratio 0.5 (README).
     #[serde(default = "default_damping_ratio")]
     pub ratio: f64,
 }
 
 fn default_damping_ratio() -> f64 {
-    0.5
+    0.02
 }
 
 impl Default for DampingSpec {
