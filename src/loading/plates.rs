@@ -29,9 +29,15 @@ pub fn move_plates(clock: Res<Clock>, mut plates: Query<&mut Plate>) {
 /// one moves down at `plate_speed` and is the [`Measured`] one.
 pub fn spawn_brazilian(world: &mut World, lattice: &Lattice, plate_speed: f64) {
     let dx = lattice.spacing;
-    let top = f64::from(lattice.cell.iter().map(|c| c[1]).max().unwrap_or(0)) * dx + 0.5 * dx;
-    let bottom = f64::from(lattice.cell.iter().map(|c| c[1]).min().unwrap_or(0)) * dx - 0.5 * dx;
-    let mut upper = Plate::new(Vector::new(0.0, top), Vector::new(0.0, -1.0));
+    let ymax = f64::from(lattice.cell.iter().map(|c| c[1]).max().unwrap_or(0)) * dx;
+    let ymin = f64::from(lattice.cell.iter().map(|c| c[1]).min().unwrap_or(0)) * dx;
+    spawn_plates_at(world, ymin, ymax, dx, plate_speed);
+}
+
+/// The plates of a Brazilian test on a body whose nodes span `ymin..=ymax` (m), touching its
+/// outermost nodes with zero overlap (contact radius `dx/2`).
+pub fn spawn_plates_at(world: &mut World, ymin: f64, ymax: f64, dx: f64, plate_speed: f64) {
+    let mut upper = Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0));
     upper.velocity = Vector::new(0.0, -plate_speed);
     world.spawn((
         upper,
@@ -40,7 +46,7 @@ pub fn spawn_brazilian(world: &mut World, lattice: &Lattice, plate_speed: f64) {
         Name::new("top plate"),
     ));
     world.spawn((
-        Plate::new(Vector::new(0.0, bottom), Vector::new(0.0, 1.0)),
+        Plate::new(Vector::new(0.0, ymin - 0.5 * dx), Vector::new(0.0, 1.0)),
         PlateForce::default(),
         Name::new("bottom plate"),
     ));

@@ -4,13 +4,11 @@
 use bevy_ecs::prelude::*;
 
 use super::{Body, Derived, EdgeWeights, Loading, Scene, edge_weight};
-use crate::components::{
-    ContactLaw, Defect, Material, Measured, Nodes, Particle, Plate, PlateForce,
-};
+use crate::components::{ContactLaw, Defect, Material, Nodes, Particle};
 use crate::discretize::{
     Segment, apply_defects, build_bonds, disk_lattice, rect_lattice, sample_defects,
 };
-use crate::loading::plates::spawn_brazilian;
+use crate::loading::plates::{spawn_brazilian, spawn_plates_at};
 use crate::loading::pulse::{PlaneWave, pulse_velocity};
 use crate::loading::tension::spawn_tension;
 use crate::math::Vector;
@@ -192,22 +190,4 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         ..Default::default()
     });
     body
-}
-
-/// The plates of a Brazilian test on a body whose nodes span `ymin..=ymax` (m): what
-/// [`spawn_brazilian`] does for a rotated grid, whose outermost nodes are not on a grid row.
-fn spawn_plates_at(world: &mut World, ymin: f64, ymax: f64, dx: f64, plate_speed: f64) {
-    let mut upper = Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0));
-    upper.velocity = Vector::new(0.0, -plate_speed);
-    world.spawn((
-        upper,
-        PlateForce::default(),
-        Measured,
-        Name::new("top plate"),
-    ));
-    world.spawn((
-        Plate::new(Vector::new(0.0, ymin - 0.5 * dx), Vector::new(0.0, 1.0)),
-        PlateForce::default(),
-        Name::new("bottom plate"),
-    ));
 }
