@@ -108,7 +108,16 @@ fn elastic_stage_is_linear_and_scales_with_youngs_modulus() {
     // Same critical stretch, so the elastic range covers the same displacements.
     stiffer.material.fracture = Fracture::CriticalStretch(0.001);
     let curve2 = elastic_curve(&stiffer);
-    let (slope2, _) = fit(&curve2[curve2.len() / 5..]);
+    // Over the same range of compression: the contact arc grows with the load, so the curve
+    // is not exactly straight, but with the contact stiffness ∝ E the force at a given
+    // compression is exactly ∝ E.
+    let (lo, hi) = (tail[0].0, tail[tail.len() - 1].0);
+    let same_range: Vec<_> = curve2
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= lo && p.0 <= hi)
+        .collect();
+    let (slope2, _) = fit(&same_range);
     let ratio = slope2 / slope;
     eprintln!(
         "elastic: {} samples, deviation {:.4}, slope ratio {ratio:.4}",

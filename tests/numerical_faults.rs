@@ -31,14 +31,18 @@ fn a_time_step_above_the_stability_limit_is_caught_as_a_numerical_failure() {
 #[test]
 fn a_failed_run_exits_1_and_keeps_its_outputs_marked_failed() {
     let out = common::temp_dir("failed-run");
-    let scene_path = out.join("tiny_modulus.ron");
+    let scene_path = out.join("runaway.ron");
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/scenes/ok/small_intact.ron"
     ))
     .unwrap()
-    .replace("youngs_modulus: 70e9", "youngs_modulus: 1e-300")
-    .replace("fracture: Energy(5.9)", "fracture: CriticalStretch(0.001)");
+    // Nodes launched at 10 km/s, twice the bar wave speed: what only a broken time step or
+    // contact produces, caught at the first step as runaway motion.
+    .replace(
+        "loading: Brazilian(plate_speed: 1.0)",
+        "loading: Pulse(velocity: 1e4, width: 0.002, centre: 0.0)",
+    );
     std::fs::write(&scene_path, text).unwrap();
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_perigrain"))
         .args([

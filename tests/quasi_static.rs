@@ -28,12 +28,17 @@ fn halving_the_plate_speed_changes_the_peak_force_by_under_3_percent() {
         };
         *nodes_per_diameter = n.parse().unwrap();
     }
-    let Loading::Brazilian { plate_speed } = scene.loading else {
+    let Loading::Brazilian {
+        plate_speed,
+        approach,
+    } = scene.loading
+    else {
         panic!("brazilian_intact.ron is a Brazilian test")
     };
     let (fast, fast_steps) = peak(&scene);
     scene.loading = Loading::Brazilian {
         plate_speed: plate_speed / 2.0,
+        approach,
     };
     let (slow, slow_steps) = peak(&scene);
     let change = (fast - slow).abs() / slow;

@@ -171,15 +171,28 @@ fn a_rotated_grid_is_at_rest_and_the_plates_touch_its_outermost_nodes() {
         )>()
         .unwrap();
     let (plate, _) = q.iter(&sim.world).find(|(_, m)| *m).unwrap();
-    let dx = sim.derived().spacing;
-    let ymax32 = sim
+    // The plate starts touching the contact surface with zero overlap: the circle of radius
+    // D/2 + dx/2 the edge nodes reach out to (ContactSurface::Circle), not the staircase.
+    let mut radii = sim
+        .world
+        .try_query::<&perigrain::components::ContactRadii>()
+        .unwrap();
+    let radii = radii.iter(&sim.world).next().unwrap().0.clone();
+    let reach = sim
         .body()
         .0
         .pos
         .iter()
-        .map(|p| p.y)
+        .zip(&radii)
+        .map(|(p, r)| p.y + r)
         .fold(f64::NEG_INFINITY, f64::max);
-    assert!((plate.point.y - (ymax32 + 0.5 * dx)).abs() < 1e-15);
+    assert_eq!(plate.point.y, reach);
+    let (dx, r) = (sim.derived().spacing, 0.005);
+    assert!(
+        (reach - (r + 0.5 * dx)).abs() < 0.05 * dx,
+        "the plate is {:.3} dx from the circle",
+        (reach - r - 0.5 * dx) / dx
+    );
     assert!(ymax > 0.0);
 }
 

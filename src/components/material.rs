@@ -28,9 +28,15 @@ pub struct ContactLaw {
     pub friction: Real,
     /// Tangential regularization viscosity (kg/s per unit thickness).
     pub viscosity: Real,
-    /// Contact distance of a node to a plate (m): half the grid spacing.
+    /// Contact distance of a node to a plate (m): half the grid spacing (where the body has no
+    /// [`ContactRadii`]).
     pub radius: Real,
 }
+
+/// Per-node contact distances (m), where they differ from [`ContactLaw::radius`]: the nodes of a
+/// disk's edge layer reach out to its circle ([`crate::scene::ContactSurface::Circle`]).
+#[derive(Component, Debug, Clone, Default)]
+pub struct ContactRadii(pub Vec<Real>);
 
 /// The particle's geometry, for outputs that need its size.
 #[derive(Component, Debug, Clone, Copy)]

@@ -55,6 +55,10 @@ pub struct Derived {
     /// defect-free disk, `σ_t ≈ 0.46·E·s0`, measured). Within 10% of the measured peak travel of
     /// `scenes/brazilian_intact.ron`; defects make the real test shorter.
     pub loading_time: Option<f64>,
+    /// Splitting load of the defect-free disk, `0.72·E·s0·D` (N/m per unit thickness, with `D`
+    /// the body's size): `σ_t ≈ 0.46·E·s0`, measured on `scenes/brazilian_intact.ron` (0.45 at
+    /// 128 nodes per diameter, 0.40 at 256). What [`crate::scene::Approach::Fast`] slows down at.
+    pub splitting_load: f64,
 }
 
 impl Derived {
@@ -97,9 +101,10 @@ impl Derived {
         let bar = (e / rho).sqrt();
         let wave = (e / (rho * (1.0 - POISSON_RATIO * POISSON_RATIO))).sqrt();
         let omega0 = PI * bar / diameter;
+        let splitting_load = 0.72 * e * s0 * diameter;
         let loading_time = match scene.loading {
-            Loading::Brazilian { plate_speed } => {
-                let force = 0.72 * e * s0 * diameter;
+            Loading::Brazilian { plate_speed, .. } => {
+                let force = splitting_load;
                 let k = scene.contact.stiffness * e / diameter;
                 let travel = if k > 0.0 {
                     let a = (1.5 * force * 0.5 * diameter / k)
@@ -135,6 +140,7 @@ impl Derived {
             damping: 2.0 * scene.damping.ratio * omega0,
             transit_time: diameter / wave,
             loading_time,
+            splitting_load,
         }
     }
 }

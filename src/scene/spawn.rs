@@ -3,12 +3,12 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{Body, Derived, EdgeWeights, Loading, Scene, edge_weight};
-use crate::components::{ContactLaw, Defect, Material, Nodes, Particle};
+use super::{Body, ContactSurface, Derived, EdgeWeights, Loading, Scene, edge_weight};
+use crate::components::{ContactLaw, ContactRadii, Defect, Material, Nodes, Particle};
 use crate::discretize::{
     Segment, apply_defects, build_bonds, disk_lattice, rect_lattice, sample_defects,
 };
-use crate::loading::plates::{spawn_brazilian, spawn_plates_at};
+use crate::loading::plates::{PlateSpeed, spawn_plates_at};
 use crate::loading::pulse::{PlaneWave, pulse_velocity};
 use crate::loading::tension::spawn_tension;
 use crate::math::Vector;
@@ -97,12 +97,15 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             *v = pulse_velocity(*x, velocity, width, centre);
         }
     }
-    let (ymin, ymax) = nodes
-        .ref_pos
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.y), hi.max(p.y))
-        });
+    let radii = contact_radii(scene, &nodes.ref_pos, d.spacing);
+    // Where the plates start: touching the outermost contact surface with zero overlap.
+    let (bottom, top) = nodes.ref_pos.iter().enumerate().fold(
+        (f64::INFINITY, f64::NEG_INFINITY),
+        |(lo, hi), (i, p)| {
+            let r = radii.as_ref().map_or(0.5 * d.spacing, |r| r.0[i]);
+            (lo.min(p.y - r), hi.max(p.y + r))
+        },
+    );
     let tension_ref =
         matches!(scene.loading, Loading::Tension { .. }).then(|| nodes.ref_pos.clone());
 
@@ -119,7 +122,6 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         viscosity: d.friction_viscosity,
         radius: 0.5 * d.spacing,
     };
-    let loading_lattice = lattice.clone();
     let body = world
         .spawn((
             nodes,
@@ -134,6 +136,9 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             Name::new("particle"),
         ))
         .id();
+    if let Some(r) = radii {
+        world.entity_mut(body).insert(r);
+    }
     for (s, n) in segments.iter().zip(crossed) {
         world.spawn(Defect {
             body,
@@ -145,11 +150,17 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         });
     }
     match scene.loading {
-        Loading::Brazilian { plate_speed } if theta == 0.0 => {
-            spawn_brazilian(world, &loading_lattice, plate_speed)
-        }
-        Loading::Brazilian { plate_speed } => {
-            spawn_plates_at(world, ymin, ymax, d.spacing, plate_speed)
+        Loading::Brazilian {
+            plate_speed,
+            approach,
+        } => {
+            let speed = PlateSpeed {
+                plate_speed,
+                approach,
+                transit_time: d.transit_time,
+                splitting_load: d.splitting_load,
+            };
+            spawn_plates_at(world, bottom, top, speed)
         }
         Loading::Tension {
             grip_speed,
@@ -190,4 +201,27 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         ..Default::default()
     });
     body
+}
+
+/// The per-node contact radii of [`ContactSurface::Circle`] for a disk (`None` for other bodies
+/// or the `Grid` surface): nodes within one spacing of the edge reach out to the circle of
+/// radius `D/2 + dx/2`, so the plates meet the same round outline at every grid orientation.
+fn contact_radii(scene: &Scene, ref_pos: &[Vector], dx: f64) -> Option<ContactRadii> {
+    if scene.contact.surface != ContactSurface::Circle || !matches!(scene.body, Body::Disk { .. }) {
+        return None;
+    }
+    let r = 0.5 * scene.body.size();
+    Some(ContactRadii(
+        ref_pos
+            .iter()
+            .map(|x| {
+                let rho = x.length();
+                if rho > r - dx {
+                    r + 0.5 * dx - rho
+                } else {
+                    0.5 * dx
+                }
+            })
+            .collect(),
+    ))
 }

@@ -273,8 +273,12 @@ pub enum Loading {
     /// Diametral compression between two rigid horizontal plates: the bottom one fixed, the top
     /// one moving down at `plate_speed`.
     Brazilian {
-        /// Speed of the top plate (m/s).
+        /// Speed of the top plate (m/s) while the particle fractures: from the first broken bond to
+        /// the end of the test.
         plate_speed: f64,
+        /// How the plate gets there (default [`Approach::Constant`]: at `plate_speed` throughout).
+        #[serde(default)]
+        approach: Approach,
     },
     /// Uniaxial tension between two grips (`loading::tension`): the nodes within `grip_length` of
     /// each end along x are held at their reference x plus a prescribed travel, the right grip
@@ -306,6 +310,44 @@ pub enum Loading {
     },
 }
 
+/// How a Brazilian test's top plate approaches the load at which bonds start to break.
+///
+/// The elastic part of the test holds no information but costs most of the steps at a
+/// quasi-static speed. `Fast` crosses it quickly and slows down to `plate_speed` as soon as the
+/// first bond breaks, with smooth (half-cosine) speed changes so the plate sends no shock into
+/// the particle.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum Approach {
+    /// `plate_speed` from the first step (the reference: what the verification cases use).
+    #[default]
+    Constant,
+    /// Accelerate from rest to `speed` over `ramp` transit times, hold it until the first bond
+    /// breaks (or the force reaches `slow_at_load` of the defect-free estimate), then slow down
+    /// to `plate_speed` over `ramp` transit times.
+    Fast {
+        /// Approach speed (m/s), at least `plate_speed`.
+        speed: f64,
+        /// Duration of each speed change, in transit times `D/c` of the plane-stress wave
+        /// (default 5: between two and three periods of the disk's lowest mode,
+        /// `2D/c_bar`).
+        #[serde(default = "default_ramp_transits")]
+        ramp: f64,
+        /// Slow down also once the plate force reaches this fraction of the estimated splitting
+        /// load of the defect-free disk, `0.72·E·s0·D` (default 0.5): a disk without defects
+        /// breaks its first bond only at its peak.
+        #[serde(default = "default_slow_at_load")]
+        slow_at_load: f64,
+    },
+}
+
+fn default_ramp_transits() -> f64 {
+    5.0
+}
+
+fn default_slow_at_load() -> f64 {
+    0.5
+}
+
 /// Penalty contact with regularized Coulomb friction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -325,6 +367,27 @@ pub struct ContactSpec {
     /// contact spring (default 0.8): `f_t = −min(μ·f_n, η·2·sqrt(k_c·m)·|v_t|)·v_t/|v_t|`.
     #[serde(default = "default_viscosity")]
     pub viscosity: f64,
+    /// Where a disk's surface is for the contact (default [`ContactSurface::Circle`]).
+    #[serde(default)]
+    pub surface: ContactSurface,
+}
+
+/// Where the plates meet a body.
+///
+/// A square grid cut by a circle has flat facets: at 0° each pole is a single node standing one
+/// spacing proud of a flat row of `≈ 2·sqrt(n)` nodes (23 at 128 nodes per diameter), at other
+/// orientations a staircase. With `Grid` the plates touch that outline, so the contact arc, and
+/// with it the strength of a Brazilian disk, depends on how the grid is turned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ContactSurface {
+    /// Every node is a disk of radius `dx/2`: the plates touch the grid's outline.
+    Grid,
+    /// The plates touch the particle's circle of radius `D/2 + dx/2`: a node of a disk at a
+    /// distance `r` from its centre within one spacing of the edge (`r > D/2 − dx`: one node per
+    /// spacing along the edge) has the contact radius `D/2 + dx/2 − r`, deeper nodes `dx/2`
+    /// (they touch once the edge layer is pushed in). Other bodies keep `Grid`.
+    #[default]
+    Circle,
 }
 
 fn default_contact_stiffness() -> f64 {
@@ -343,6 +406,7 @@ impl Default for ContactSpec {
             stiffness: default_contact_stiffness(),
             friction: default_friction(),
             viscosity: default_viscosity(),
+            surface: ContactSurface::default(),
         }
     }
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::{
-    Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError,
+    Approach, Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError,
     TimeStepSpec,
 };
 
@@ -207,8 +207,29 @@ impl Scene {
             }
         }
         match self.loading {
-            Loading::Brazilian { plate_speed } => {
-                positive("loading.Brazilian.plate_speed", plate_speed)?
+            Loading::Brazilian {
+                plate_speed,
+                approach,
+            } => {
+                positive("loading.Brazilian.plate_speed", plate_speed)?;
+                if let Approach::Fast {
+                    speed,
+                    ramp,
+                    slow_at_load,
+                } = approach
+                {
+                    positive("loading.Brazilian.approach.Fast.speed", speed)?;
+                    positive("loading.Brazilian.approach.Fast.ramp", ramp)?;
+                    positive("loading.Brazilian.approach.Fast.slow_at_load", slow_at_load)?;
+                    if speed < plate_speed {
+                        return Err(bad(
+                            "loading.Brazilian.approach.Fast.speed",
+                            format!(
+                                "expected at least the plate speed ({plate_speed} m/s): the approach is the fast part, got {speed} m/s"
+                            ),
+                        ));
+                    }
+                }
             }
             Loading::Tension {
                 grip_speed,

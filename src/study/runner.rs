@@ -414,7 +414,7 @@ pub fn run_test(
         _ => 0,
     };
     let plate_speed = match scene.loading {
-        Loading::Brazilian { plate_speed } => plate_speed,
+        Loading::Brazilian { plate_speed, .. } => plate_speed,
         _ => f64::NAN,
     };
     let d_over_d0 = match scene.defects {

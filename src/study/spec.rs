@@ -172,7 +172,7 @@ impl AxisValue {
                 _ => return Err("needs a base scene with a `Disk` body".into()),
             },
             AxisValue::PlateSpeed(v) => match &mut scene.loading {
-                Loading::Brazilian { plate_speed } => *plate_speed = v,
+                Loading::Brazilian { plate_speed, .. } => *plate_speed = v,
                 _ => return Err("needs a base scene with a `Brazilian` loading".into()),
             },
             AxisValue::DampingRatio(r) => scene.damping.ratio = r,

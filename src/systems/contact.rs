@@ -4,7 +4,7 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
-use crate::components::{ContactLaw, Nodes, Plate, PlateForce};
+use crate::components::{ContactLaw, ContactRadii, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 
 /// Nodes per task of the contact pass; the partial sums of these fixed chunks are added in chunk
@@ -13,8 +13,8 @@ const CONTACT_CHUNK: usize = 4096;
 
 /// Adds the contact forces of `plate` to the nodes that touch it and returns the reaction.
 ///
-/// A node is a disk of radius `law.radius` (half the spacing): its overlap with the plate is
-/// `δ = radius − (x − p)·n`. Where `δ > 0` it gets the normal force `k_c·δ` along `n` and the
+/// A node is a disk of radius `law.radius` (half the spacing), or `radii[i]` where the body has
+/// per-node radii: its overlap with the plate is `δ = radius − (x − p)·n`. Where `δ > 0` it gets the normal force `k_c·δ` along `n` and the
 /// tangential force `−min(μ·k_c·δ, η·|v_t|)·sign(v_t)`, with `v_t` its velocity along the plate
 /// relative to the plate: viscous for slow sliding, Coulomb once `η·|v_t|` reaches `μ·f_n`.
 /// `scratch` holds the per-chunk sums (reused, so the step allocates nothing once warm).
@@ -23,13 +23,18 @@ pub fn plate_contact(
     vel: &[Vector],
     force: &mut [Vector],
     law: &ContactLaw,
+    radii: Option<&[Real]>,
     plate: &Plate,
     scratch: &mut Vec<PlateForce>,
 ) -> PlateForce {
     pos.par_chunks(CONTACT_CHUNK)
         .zip(vel.par_chunks(CONTACT_CHUNK))
         .zip(force.par_chunks_mut(CONTACT_CHUNK))
-        .map(|((p, v), f)| contact_chunk(p, v, f, law, plate))
+        .enumerate()
+        .map(|(c, ((p, v), f))| {
+            let r = radii.map(|r| &r[c * CONTACT_CHUNK..c * CONTACT_CHUNK + p.len()]);
+            contact_chunk(p, v, f, law, r, plate)
+        })
         .collect_into_vec(scratch);
     scratch
         .iter()
@@ -45,13 +50,15 @@ fn contact_chunk(
     vel: &[Vector],
     force: &mut [Vector],
     law: &ContactLaw,
+    radii: Option<&[Real]>,
     plate: &Plate,
 ) -> PlateForce {
     let n = plate.normal;
     let t = n.perp();
     let mut out = PlateForce::default();
     for i in 0..pos.len() {
-        let overlap = law.radius - (pos[i] - plate.point).dot(n);
+        let radius = radii.map_or(law.radius, |r| r[i]);
+        let overlap = radius - (pos[i] - plate.point).dot(n);
         if overlap <= 0.0 {
             continue;
         }
@@ -68,19 +75,20 @@ fn contact_chunk(
 
 /// Applies every plate's contact to every body and stores each plate's reaction.
 pub fn apply_plate_contact(
-    mut bodies: Query<(&mut Nodes, &ContactLaw)>,
+    mut bodies: Query<(&mut Nodes, &ContactLaw, Option<&ContactRadii>)>,
     mut plates: Query<(&Plate, &mut PlateForce)>,
     mut scratch: Local<Vec<PlateForce>>,
 ) {
     for (_, mut reaction) in &mut plates {
         *reaction = PlateForce::default();
     }
-    for (mut nodes, law) in &mut bodies {
+    for (mut nodes, law, radii) in &mut bodies {
         let Nodes {
             pos, vel, force, ..
         } = &mut *nodes;
+        let radii = radii.map(|r| &r.0[..]);
         for (plate, mut reaction) in &mut plates {
-            let r = plate_contact(pos, vel, force, law, plate, &mut scratch);
+            let r = plate_contact(pos, vel, force, law, radii, plate, &mut scratch);
             reaction.normal += r.normal;
             reaction.tangential += r.tangential;
             reaction.contacts += r.contacts;
@@ -89,10 +97,17 @@ pub fn apply_plate_contact(
 }
 
 /// Elastic energy stored in the contact springs of one plate (J per unit thickness).
-pub fn contact_energy(pos: &[Vector], law: &ContactLaw, plate: &Plate) -> Real {
+pub fn contact_energy(
+    pos: &[Vector],
+    law: &ContactLaw,
+    radii: Option<&[Real]>,
+    plate: &Plate,
+) -> Real {
     pos.iter()
-        .map(|x| {
-            let overlap = law.radius - (*x - plate.point).dot(plate.normal);
+        .enumerate()
+        .map(|(i, x)| {
+            let radius = radii.map_or(law.radius, |r| r[i]);
+            let overlap = radius - (*x - plate.point).dot(plate.normal);
             if overlap > 0.0 {
                 0.5 * law.stiffness * overlap * overlap
             } else {
@@ -125,6 +140,7 @@ mod tests {
             &[Vector::ZERO; 2],
             &mut f,
             &law(),
+            None,
             &plate,
             &mut Vec::new(),
         );
@@ -146,6 +162,7 @@ mod tests {
             &[Vector::new(1.0, 0.0)],
             &mut f,
             &law(),
+            None,
             &plate,
             &mut Vec::new(),
         );
@@ -157,6 +174,7 @@ mod tests {
             &[Vector::new(0.001, 0.0)],
             &mut f,
             &law(),
+            None,
             &plate,
             &mut Vec::new(),
         );

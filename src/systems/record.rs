@@ -5,8 +5,9 @@ use bevy_ecs::prelude::*;
 use crate::components::{Measured, Plate, PlateForce};
 use crate::resources::{Clock, ForceSample, Recorder};
 
-/// Tracks the measured plate's force and travel every step (so the peak is exact) and keeps a
-/// sample every `Recorder::every` steps.
+/// Tracks the measured plate's force and the plates' closing (the sum of every plate's travel
+/// along its normal: the measured plate's own travel when the others are fixed) every step, so
+/// the peak is exact, and keeps a sample every `Recorder::every` steps.
 pub fn record_plate_force(
     clock: Res<Clock>,
     mut recorder: ResMut<Recorder>,
@@ -14,9 +15,9 @@ pub fn record_plate_force(
 ) {
     let (mut force, mut reaction, mut travel) = (0.0, 0.0, 0.0);
     for (plate, f, measured) in &plates {
+        travel += plate.travel();
         if measured {
             force += f.normal;
-            travel = plate.travel();
         } else {
             reaction += f.normal;
         }

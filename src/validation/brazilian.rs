@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use crate::analysis::virial_stress;
 use bevy_ecs::query::Has;
 
-use crate::components::{ContactLaw, Measured, Plate};
+use crate::components::{ContactLaw, ContactRadii, Measured, Plate};
 use crate::math::Real;
 use crate::resources::{Damping, EndReason, FailureStats};
 use crate::scene::{Body, Scene};
@@ -52,6 +52,11 @@ fn contact_law(sim: &Sim) -> ContactLaw {
 /// The nodes overlapping each plate: `(measured, node indices)`.
 fn touching_nodes(sim: &Sim, law: &ContactLaw) -> Vec<(bool, Vec<usize>)> {
     let (nodes, _) = sim.body();
+    let radii = sim
+        .world
+        .try_query::<&ContactRadii>()
+        .and_then(|mut q| q.iter(&sim.world).next().map(|r| r.0.clone()));
+    let radius = |i: usize| radii.as_ref().map_or(law.radius, |r| r[i]);
     let mut q = sim
         .world
         .try_query::<(&Plate, Has<Measured>)>()
@@ -59,7 +64,7 @@ fn touching_nodes(sim: &Sim, law: &ContactLaw) -> Vec<(bool, Vec<usize>)> {
     q.iter(&sim.world)
         .map(|(p, m)| {
             let n = (0..nodes.len())
-                .filter(|&i| law.radius - (nodes.pos[i] - p.point).dot(p.normal) > 0.0)
+                .filter(|&i| radius(i) - (nodes.pos[i] - p.point).dot(p.normal) > 0.0)
                 .collect();
             (m, n)
         })

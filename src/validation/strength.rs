@@ -202,12 +202,17 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
         "Quasi-static loading: peak force vs plate speed and damping",
         &["scenes/verification/brazilian_intact.ron"],
     );
-    let Loading::Brazilian { plate_speed } = base.loading else {
+    let Loading::Brazilian {
+        plate_speed,
+        approach,
+    } = base.loading
+    else {
         panic!("a Brazilian scene")
     };
     let mut slow = base.clone();
     slow.loading = Loading::Brazilian {
         plate_speed: 0.5 * plate_speed,
+        approach,
     };
     let mut damped = base.clone();
     damped.damping.ratio *= 2.0;

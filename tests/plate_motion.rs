@@ -1,0 +1,153 @@
+//! How the plates of the Brazilian test move: symmetric closing (no rigid-body motion of the
+//! disk), the fast approach's speed program, and what it does to the peak force.
+
+mod common;
+
+use bevy_ecs::prelude::Has;
+use common::ok_scene;
+use perigrain::components::Measured;
+use perigrain::loading::plates::SpeedProgram;
+use perigrain::prelude::*;
+use perigrain::resources::FailureStats;
+use perigrain::scene::{Approach, Loading};
+
+fn with_approach(mut scene: Scene, plate_speed: f64, approach: Approach) -> Scene {
+    scene.loading = Loading::Brazilian {
+        plate_speed,
+        approach,
+    };
+    scene
+}
+
+/// Velocity of the measured (top) plate and of the other one.
+fn plate_velocities(sim: &mut Sim) -> (Vector, Vector) {
+    let mut q = sim.world.query::<(&Plate, Has<Measured>)>();
+    let (mut top, mut bottom) = (Vector::ZERO, Vector::ZERO);
+    for (p, measured) in q.iter(&sim.world) {
+        if measured {
+            top = p.velocity;
+        } else {
+            bottom = p.velocity;
+        }
+    }
+    (top, bottom)
+}
+
+#[test]
+fn plates_close_symmetrically_and_the_disk_does_not_translate() {
+    let mut sim = Sim::from_scene(&ok_scene("small_intact.ron")).unwrap();
+    let (top, bottom) = plate_velocities(&mut sim);
+    // Closing speed 1 m/s, half of it at each plate, towards each other.
+    assert_eq!(top, Vector::new(0.0, -0.5));
+    assert_eq!(bottom, Vector::new(0.0, 0.5));
+    sim.run_steps(2000);
+    let (nodes, _) = sim.body();
+    let mass: f64 = nodes.mass.iter().sum();
+    let momentum = nodes
+        .vel
+        .iter()
+        .zip(&nodes.mass)
+        .fold(Vector::ZERO, |p, (v, m)| p + *v * *m);
+    // With one plate fixed the disk's centre would move at half the closing speed; here the
+    // mean velocity is the residue of the asymmetric grid only (the disk is symmetric in y up to
+    // rounding): under 1% of the plate speed.
+    let mean = momentum / mass;
+    assert!(mean.length() < 5e-3, "centre of mass velocity {mean:?}");
+    // The recorded displacement is the plates' closing: both travels.
+    let r = sim.world.resource::<Recorder>();
+    let closing = r.last_displacement;
+    let t = sim.clock().time;
+    assert!(
+        (closing - t).abs() < 1e-3 * t,
+        "closing {closing} vs 1 m/s × {t}"
+    );
+}
+
+#[test]
+fn fast_approach_follows_its_program() {
+    let scene = with_approach(
+        ok_scene("small_defective.ron"),
+        1.0,
+        Approach::Fast {
+            speed: 8.0,
+            ramp: 5.0,
+            slow_at_load: 0.5,
+        },
+    );
+    let mut sim = Sim::from_scene(&scene).unwrap();
+    let ramp = 5.0 * sim.derived().transit_time;
+    let dt = sim.derived().dt;
+    // Starts from rest.
+    sim.step();
+    let (top, bottom) = plate_velocities(&mut sim);
+    assert!(top.y < 0.0 && top.y > -0.5, "first step speed {top:?}");
+    assert_eq!(top, -bottom);
+    // Reaches the approach speed (4 m/s per plate) after one ramp, before any bond breaks.
+    sim.run_steps((ramp / dt).ceil() as u64 + 1);
+    assert_eq!(sim.world.resource::<FailureStats>().broken_total, 0);
+    assert_eq!(plate_velocities(&mut sim).0, Vector::new(0.0, -4.0));
+    // Slows down once the first bond breaks (or half the estimated splitting load is reached) …
+    while sim.world.resource::<FailureStats>().broken_total == 0 && sim.ended().is_none() {
+        sim.step();
+    }
+    // The program reads the failure count at the start of the next step.
+    sim.step();
+    let mut q = sim.world.query::<&SpeedProgram>();
+    let since = q.iter(&sim.world).next().unwrap().slowing_since;
+    assert!(since.is_some(), "the slow-down started");
+    // … and holds 0.5 m/s per plate from one ramp later on.
+    sim.run_steps((ramp / dt).ceil() as u64 + 1);
+    if sim.ended().is_none() {
+        assert_eq!(plate_velocities(&mut sim).0, Vector::new(0.0, -0.5));
+    }
+}
+
+#[test]
+fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
+    // The defective small disk at 48 nodes per diameter, loaded at 1 m/s throughout or with a
+    // 4 m/s approach (measured: 0.7% and 0.60× the steps). Each speed change lasts 5 transit
+    // times; at this size the peak comes after only ~50 transits, so an 8 m/s approach is still
+    // slowing down when the disk fails (+6%): the approach must end well before the peak
+    // (README § Fewer steps). Limit 2%, twice the measured change.
+    let mut base = ok_scene("small_defective.ron");
+    base.stop.max_steps = 100_000;
+    let run = |s: &Scene| {
+        let mut sim = Sim::from_scene(s).unwrap();
+        sim.run();
+        let r = sim.results();
+        (r.peak_force, sim.clock().step)
+    };
+    let (slow, slow_steps) = run(&with_approach(base.clone(), 1.0, Approach::Constant));
+    let (fast, fast_steps) = run(&with_approach(
+        base,
+        1.0,
+        Approach::Fast {
+            speed: 4.0,
+            ramp: 5.0,
+            slow_at_load: 0.5,
+        },
+    ));
+    let change = (fast - slow).abs() / slow;
+    eprintln!("peak {slow:.1} → {fast:.1} N/m ({change:.4}), steps {slow_steps} → {fast_steps}");
+    assert!(change < 0.02, "peak changed by {change}");
+    assert!(
+        (fast_steps as f64) < 0.75 * slow_steps as f64,
+        "steps {slow_steps} → {fast_steps}"
+    );
+}
+
+#[test]
+fn an_approach_slower_than_the_plate_speed_is_refused() {
+    let scene = with_approach(
+        ok_scene("small_intact.ron"),
+        2.0,
+        Approach::Fast {
+            speed: 1.0,
+            ramp: 5.0,
+            slow_at_load: 0.5,
+        },
+    );
+    let e = scene.validate().unwrap_err().to_string();
+    assert!(e.contains("approach.Fast.speed"), "{e}");
+    assert!(e.contains("at least the plate speed"), "{e}");
+}
