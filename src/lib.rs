@@ -6,6 +6,7 @@
 //! See `docs/ARCHITECTURE.md` for the map.
 
 pub mod analysis;
+pub mod checkpoint;
 pub mod cli;
 pub mod components;
 pub mod discretize;

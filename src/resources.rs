@@ -2,12 +2,12 @@
 //! force–displacement recorder.
 
 use bevy_ecs::prelude::Resource;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
 
 /// Simulation time.
-#[derive(Resource, Debug, Clone, Copy)]
+#[derive(Resource, Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Clock {
     /// Steps completed.
     pub step: u64,
@@ -40,7 +40,7 @@ pub struct EndCondition {
 }
 
 /// Why a test ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
     /// The plate force fell below the set fraction of its peak.
@@ -66,7 +66,7 @@ impl EndReason {
 }
 
 /// Whether the test has ended, and why.
-#[derive(Resource, Debug, Clone, Default)]
+#[derive(Resource, Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Status {
     /// `Some` once an end condition was met.
     pub ended: Option<EndReason>,
@@ -75,7 +75,7 @@ pub struct Status {
 }
 
 /// Bond failure counters.
-#[derive(Resource, Debug, Clone, Copy, Default)]
+#[derive(Resource, Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct FailureStats {
     /// Bonds broken so far (each counted once).
     pub broken_total: u64,
@@ -90,7 +90,7 @@ pub struct FailureStats {
 }
 
 /// One recorded sample of the loading history.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ForceSample {
     /// Step.
     pub step: u64,
@@ -105,7 +105,7 @@ pub struct ForceSample {
 }
 
 /// The force–displacement history and its peak.
-#[derive(Resource, Debug, Clone, Default)]
+#[derive(Resource, Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Recorder {
     /// Record every this many steps.
     pub every: u64,

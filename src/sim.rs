@@ -225,8 +225,9 @@ impl Sim {
     }
 }
 
-/// 64-bit FNV-1a, so state hashes are the same on every platform and Rust version.
-struct Fnv(u64);
+/// 64-bit FNV-1a, so state hashes (and checkpoint checksums) are the same on every platform and
+/// Rust version.
+pub(crate) struct Fnv(u64);
 
 impl Default for Fnv {
     fn default() -> Self {
@@ -236,9 +237,15 @@ impl Default for Fnv {
 
 impl Fnv {
     fn write(&mut self, word: u64) {
-        for byte in word.to_le_bytes() {
+        self.write_bytes(&word.to_le_bytes());
+    }
+    pub(crate) fn write_bytes(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
             self.0 ^= u64::from(byte);
             self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
         }
+    }
+    pub(crate) fn finish(&self) -> u64 {
+        self.0
     }
 }

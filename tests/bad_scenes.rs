@@ -102,7 +102,11 @@ const CASES: &[Case] = &[
     ),
     range(
         "memory_exhausting.ron",
-        &["`body.nodes_per_diameter`", "gib"],
+        &["`body.nodes_per_diameter`", "gib", "314159053 nodes"],
+    ),
+    range(
+        "memory_exhausting_rect.ron",
+        &["`body.spacing`", "gib", "400000000 nodes"],
     ),
     range(
         "horizon_below_one.ron",

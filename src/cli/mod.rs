@@ -1,5 +1,6 @@
-//! Command line: `perigrain run | check`. The only place that uses `anyhow`; library errors
-//! become one message and exit status 2 (bad input) or 1 (a run that failed).
+//! Command line: `perigrain run | check | study | report | validate`. The only place that uses
+//! `anyhow`; library errors become one message and exit status 2 (bad input: scenes, studies,
+//! checkpoints) or 1 (a run that failed).
 
 mod check;
 mod report;
@@ -11,6 +12,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+use crate::checkpoint::CheckpointError;
 use crate::scene::{Scene, SceneError};
 
 /// The built-in default scene: the reference Brazilian test (D/D0 = 1, 256 nodes per diameter).
@@ -77,17 +79,18 @@ pub fn main() -> i32 {
     };
     match result {
         Ok(code) => code,
-        Err(e) => match e.downcast_ref::<SceneError>() {
-            // A scene error's message already carries its cause; the chain would repeat it.
-            Some(se) => {
+        Err(e) => {
+            if let Some(se) = e.downcast_ref::<SceneError>() {
+                // A scene error's message already carries its cause; the chain would repeat it.
                 eprintln!("error: {se}");
-                EXIT_BAD_INPUT
+                return EXIT_BAD_INPUT;
             }
-            None => {
-                eprintln!("error: {e:#}");
-                EXIT_FAILED
+            eprintln!("error: {e:#}");
+            match e.downcast_ref::<CheckpointError>() {
+                Some(ce) if ce.is_bad_input() => EXIT_BAD_INPUT,
+                _ => EXIT_FAILED,
             }
-        },
+        }
     }
 }
 

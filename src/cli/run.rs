@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::checkpoint;
 use crate::components::Lattice;
 use crate::output::{self, Summary};
 use crate::resources::Recorder;
@@ -15,9 +16,10 @@ use crate::sim::Sim;
 #[derive(Debug, Default, clap::Args)]
 pub struct RunArgs {
     /// Scene file (RON); default: the built-in reference Brazilian test.
+    #[arg(conflicts_with = "resume")]
     pub scene: Option<PathBuf>,
     /// Output folder (default `out/<scene name>`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     pub out: Option<PathBuf>,
     /// Threads (default: one per core).
     #[arg(long, default_value_t = 0)]
@@ -25,24 +27,98 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write a checkpoint of the whole world to OUT/checkpoint.bin every N steps (atomically), so
+    /// that `--resume OUT` can finish the run after a kill.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
+    /// Resume the run whose output folder is DIR from its checkpoint (DIR/scene.ron and
+    /// DIR/checkpoint.bin) and finish it there, with the bits an uninterrupted run gives.
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
 }
 
 /// Steps between progress updates.
 const PROGRESS_EVERY: u64 = 200;
 
-/// Runs one test and writes its outputs.
-pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
+/// A world ready to step, where its outputs go and how it checkpoints.
+struct Prepared {
+    sim: Sim,
+    out: PathBuf,
+    checkpoint_every: Option<u64>,
+    /// Stepping wall time of the run before this process (s): nonzero when resumed.
+    wall_before: f64,
+}
+
+/// A fresh run: the scene's world, its output folder made, the scene stored beside the outputs and
+/// any checkpoint of an earlier run in that folder removed (it would resume the wrong run).
+fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
     let scene = super::load_scene(args.scene.as_deref())?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&scene.name));
+    let sim = Sim::from_scene(&scene)?;
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let stale = out.join(checkpoint::CHECKPOINT_FILE);
+    match std::fs::remove_file(&stale) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => {
+            return Err(e).with_context(|| format!("cannot remove {}", stale.display()));
+        }
+    }
+    let text = checkpoint::scene_text(&scene);
+    // What --resume reads must be this very scene, or the checkpoint's hash check would refuse it.
+    let reread = crate::scene::from_str(&text)
+        .map(|s| checkpoint::scene_hash(&s) == checkpoint::scene_hash(&scene));
+    anyhow::ensure!(
+        matches!(reread, Ok(true)),
+        "the scene does not survive writing it as RON; cannot store it for --resume"
+    );
+    checkpoint::write_durably(&out.join(checkpoint::SCENE_FILE), text.as_bytes())?;
+    Ok(Prepared {
+        sim,
+        out,
+        checkpoint_every: args.checkpoint_every,
+        wall_before: 0.0,
+    })
+}
+
+/// A resumed run: the world of DIR/scene.ron with the state of DIR/checkpoint.bin.
+fn resumed(dir: &Path, args: &RunArgs) -> anyhow::Result<Prepared> {
+    let scene = crate::scene::load(&dir.join(checkpoint::SCENE_FILE))?;
+    let mut sim = Sim::from_scene(&scene)?;
+    let meta = checkpoint::load(&dir.join(checkpoint::CHECKPOINT_FILE), &mut sim)?;
+    eprintln!(
+        "resuming {} at step {} from {}",
+        scene.name,
+        meta.step,
+        dir.join(checkpoint::CHECKPOINT_FILE).display()
+    );
+    Ok(Prepared {
+        sim,
+        out: dir.into(),
+        checkpoint_every: args.checkpoint_every.or(Some(meta.checkpoint_every)),
+        wall_before: meta.wall_seconds,
+    })
+}
+
+/// Runs one test (or resumes one) and writes its outputs.
+pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
     let pool = super::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     pool.install(|| {
-        let mut sim = Sim::from_scene(&scene)?;
+        let Prepared {
+            mut sim,
+            out,
+            checkpoint_every,
+            wall_before,
+        } = match &args.resume {
+            Some(dir) => resumed(dir, args)?,
+            None => fresh(args)?,
+        };
+        let scene = sim.scene().clone();
         let (nodes, bonds) = sim.body();
         eprintln!(
             "{}: {} nodes, {} bonds, dt = {:.3e} s, {} thread(s) -> {}",
@@ -64,8 +140,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         );
         let snapshot_every = scene.output.snapshot_every;
         let mut snapshot_error = None;
-        let start = Instant::now();
-        let reason = sim.run_with(PROGRESS_EVERY, |sim| {
+        let mut progress = |sim: &Sim| {
             let step = sim.clock().step;
             let rec = sim.world.resource::<Recorder>();
             bar.set_position(step);
@@ -73,20 +148,41 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
                 "force {:.4e} N/m, peak {:.4e} N/m",
                 rec.last_force, rec.peak_force
             ));
-            if let Some(every) = snapshot_every {
-                if step % every < PROGRESS_EVERY && snapshot_error.is_none() {
-                    let r = sim.results();
-                    if let Err(e) = output::write_vtu(
-                        &out.join(format!("snapshot_{step:08}.vtu")),
-                        sim.body().0,
-                        &r,
-                    ) {
-                        snapshot_error = Some(e);
-                    }
+            if let Some(every) = snapshot_every
+                && step % every < PROGRESS_EVERY
+                && snapshot_error.is_none()
+            {
+                let r = sim.results();
+                if let Err(e) = output::write_vtu(
+                    &out.join(format!("snapshot_{step:08}.vtu")),
+                    sim.body().0,
+                    &r,
+                ) {
+                    snapshot_error = Some(e);
                 }
             }
-        });
-        let wall = start.elapsed().as_secs_f64();
+        };
+        let start = Instant::now();
+        // `Sim::run_with`, with a checkpoint between steps.
+        let reason = loop {
+            if let Some(reason) = sim.ended() {
+                progress(&sim);
+                break reason;
+            }
+            sim.step();
+            let step = sim.clock().step;
+            if step.is_multiple_of(PROGRESS_EVERY) {
+                progress(&sim);
+            }
+            if let Some(every) = checkpoint_every
+                && step.is_multiple_of(every)
+                && sim.ended().is_none()
+            {
+                let wall = wall_before + start.elapsed().as_secs_f64();
+                checkpoint::save(&out, &mut sim, every, wall)?;
+            }
+        };
+        let wall = wall_before + start.elapsed().as_secs_f64();
         bar.finish_and_clear();
         if let Some(e) = snapshot_error {
             return Err(anyhow::Error::new(e).context("cannot write a snapshot"));
@@ -94,39 +190,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         let r = sim.results();
         let summary = Summary::new(&sim, &r, wall, r.steps, threads);
         write_outputs(&sim, &r, &summary, &out)?;
-        println!("end reason        {}", reason.as_str());
-        println!("steps             {}", r.steps);
-        println!("peak force        {:.6e} N/m", r.peak_force);
-        println!(
-            "tensile strength  {:.6e} Pa (2F/(pi D))",
-            r.tensile_strength
-        );
-        println!("E s0              {:.6e} Pa", summary.e_s0);
-        println!(
-            "fragments         {} (T = {}), mean area ratio {:.4}",
-            r.fragments.count(),
-            summary.damage_threshold,
-            summary.mean_fragment_area_ratio
-        );
-        println!("broken bonds      {}", r.broken_bonds);
-        if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius)
-        {
-            println!(
-                "first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})",
-                at[0], at[1]
-            );
-        }
-        if let Some(step) = summary.first_central_break_step {
-            println!(
-                "first break r<R/2 step {step} (peak at step {})",
-                r.peak_step
-            );
-        }
-        println!("wall time         {:.2} s", wall);
-        println!(
-            "bond updates/s    {:.3e} ({} thread(s))",
-            summary.bond_updates_per_second, threads
-        );
+        print_results(reason, &r, &summary, wall, threads);
         if let Some(f) = &r.failure {
             eprintln!(
                 "error: the run failed: {f}; outputs so far are in {} (marked failed)",
@@ -136,6 +200,47 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         }
         Ok(0)
     })
+}
+
+fn print_results(
+    reason: crate::resources::EndReason,
+    r: &crate::analysis::TestResults,
+    summary: &Summary,
+    wall: f64,
+    threads: usize,
+) {
+    println!("end reason        {}", reason.as_str());
+    println!("steps             {}", r.steps);
+    println!("peak force        {:.6e} N/m", r.peak_force);
+    println!(
+        "tensile strength  {:.6e} Pa (2F/(pi D))",
+        r.tensile_strength
+    );
+    println!("E s0              {:.6e} Pa", summary.e_s0);
+    println!(
+        "fragments         {} (T = {}), mean area ratio {:.4}",
+        r.fragments.count(),
+        summary.damage_threshold,
+        summary.mean_fragment_area_ratio
+    );
+    println!("broken bonds      {}", r.broken_bonds);
+    if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius) {
+        println!(
+            "first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})",
+            at[0], at[1]
+        );
+    }
+    if let Some(step) = summary.first_central_break_step {
+        println!(
+            "first break r<R/2 step {step} (peak at step {})",
+            r.peak_step
+        );
+    }
+    println!("wall time         {:.2} s", wall);
+    println!(
+        "bond updates/s    {:.3e} ({} thread(s))",
+        summary.bond_updates_per_second, threads
+    );
 }
 
 /// Writes every output of a finished (or failed) run into `out`.

@@ -1,12 +1,13 @@
 //! Rigid plates.
 
 use bevy_ecs::prelude::Component;
+use serde::{Deserialize, Serialize};
 
 use crate::math::{Real, Vector};
 
 /// A rigid half-plane bounded by a line through `point` with unit `normal` pointing into the space
 /// the bodies occupy. Loading systems move it; contact pushes nodes out of it.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Plate {
     /// A point of the surface line (m).
     pub point: Vector,
@@ -35,7 +36,7 @@ impl Plate {
 }
 
 /// The reaction the contacts exert on a plate during the last step (N per unit thickness).
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct PlateForce {
     /// Sum of the normal contact forces (compressive positive).
     pub normal: Real,

@@ -66,6 +66,9 @@ pub struct Summary {
     pub defects_in_disk: usize,
     /// Why the test ended.
     pub end_reason: String,
+    /// [`Sim::state_hash`] of the final state, in hex: equal hashes mean bit-identical final
+    /// positions, velocities and bond states (how a resumed run is checked against a straight one).
+    pub state_hash: String,
     /// Wall time of the stepping loop (s).
     pub wall_seconds: f64,
     /// Bonds × steps / wall time of the stepping loop, each bond counted once.
@@ -120,6 +123,7 @@ impl Summary {
             defects_total: r.defects_total,
             defects_in_disk: r.defects_in_disk,
             end_reason: r.end_reason.map_or("running", |e| e.as_str()).into(),
+            state_hash: format!("{:016x}", sim.state_hash()),
             wall_seconds,
             bond_updates_per_second: if wall_seconds > 0.0 {
                 r.bond_count as f64 * steps_timed as f64 / wall_seconds

@@ -3,6 +3,7 @@
 
 mod derived;
 mod error;
+mod footprint;
 mod load;
 mod spawn;
 mod types;
@@ -10,6 +11,7 @@ mod validate;
 
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
 pub use error::SceneError;
+pub use footprint::Footprint;
 pub use load::{from_str, load};
 pub use spawn::spawn;
 pub use types::*;

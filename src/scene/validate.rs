@@ -7,9 +7,6 @@ use super::{
     TimeStepSpec,
 };
 
-/// Bytes per directed (half) bond and per node of a body, for the up-front memory estimate.
-const BYTES_PER_HALF_BOND: f64 = 24.0;
-const BYTES_PER_NODE: f64 = 160.0;
 /// The longest scene name (a folder name; most file systems allow 255 bytes).
 const MAX_NAME_BYTES: usize = 255;
 
@@ -389,19 +386,23 @@ impl Scene {
                 ),
             ));
         }
-        let nodes = std::f64::consts::FRAC_PI_4 * f64::from(nodes_per_diameter).powi(2);
-        let bytes = nodes * (BYTES_PER_NODE + BYTES_PER_HALF_BOND * derived.stencil.len() as f64);
-        if let Some(avail) = available_memory() {
-            if bytes > 0.8 * avail {
-                return Err(bad(
-                    count_field,
-                    format!(
-                        "this body needs about {:.1} GiB, more than this machine can give ({:.1} GiB available)",
-                        bytes / 2f64.powi(30),
-                        avail / 2f64.powi(30)
-                    ),
-                ));
-            }
+        let need = self.footprint();
+        // A fifth of what is free is left to the system, the page cache and the outputs.
+        if let Some(avail) = available_memory()
+            && need.bytes > 0.8 * avail
+        {
+            return Err(bad(
+                count_field,
+                format!(
+                    "this body needs about {:.1} GiB ({} nodes, {} bonds in a horizon of {} spacings), more than \
+                     this machine can give ({:.1} GiB available)",
+                    need.bytes / 2f64.powi(30),
+                    need.nodes,
+                    need.half_bonds / 2,
+                    horizon_factor,
+                    avail / 2f64.powi(30)
+                ),
+            ));
         }
         Ok(())
     }
