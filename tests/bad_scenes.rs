@@ -158,6 +158,10 @@ const CASES: &[Case] = &[
         &["`time_step.auto.safety`", "(0, 1]", "got 1.5"],
     ),
     range(
+        "safety_subnormal.ron",
+        &["`time_step.auto.safety`", "time step dt", "0e0"],
+    ),
+    range(
         "fixed_dt_unstable.ron",
         &["`time_step.fixed`", "stability limit"],
     ),

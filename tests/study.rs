@@ -244,8 +244,12 @@ fn a_second_study_on_the_same_folder_is_refused() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("in use by another study"), "{err}");
+    assert!(
+        err.contains(&format!("pid {}", std::process::id())),
+        "{err}"
+    );
     assert!(!dir.join(table::TESTS_CSV).exists());
     drop(lock);
     // Once released (as the kernel does when a holder is killed), the folder is usable. Other

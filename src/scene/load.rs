@@ -14,33 +14,38 @@ const MAX_SCENE_BYTES: u64 = 16 << 20;
 /// [`SceneError::Read`] if the file cannot be read, [`SceneError::Parse`] (with line and column)
 /// if it is not a valid scene, [`SceneError::Invalid`] (with the field) if a value is out of range.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let read_error = |source| SceneError::Read {
-        path: path.into(),
-        source,
-    };
     // Read at most one byte past the limit, so a device like /dev/zero or a huge file given by
     // mistake is refused instead of exhausting the memory.
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|file| file.take(MAX_SCENE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(read_error)?;
+        .map_err(|source| SceneError::Read {
+            path: path.into(),
+            source,
+        })?;
+    from_bytes(&bytes).map_err(|e| e.with_path(path.into()))
+}
+
+/// Parses and validates a scene given as the bytes of a file: what [`load`] does once the file
+/// is read.
+///
+/// # Errors
+/// As [`load`], with the path `<string>`: [`SceneError::Read`] for more than the size limit or
+/// bytes that are not UTF-8.
+pub fn from_bytes(bytes: &[u8]) -> Result<Scene, SceneError> {
+    let read_error = |message: String| SceneError::Read {
+        path: PathBuf::from("<string>"),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, message),
+    };
     if bytes.len() as u64 > MAX_SCENE_BYTES {
-        return Err(read_error(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!(
-                "larger than {} MiB, expected a scene of a few kB",
-                MAX_SCENE_BYTES >> 20
-            ),
+        return Err(read_error(format!(
+            "larger than {} MiB, expected a scene of a few kB",
+            MAX_SCENE_BYTES >> 20
         )));
     }
-    let text = String::from_utf8(bytes).map_err(|e| SceneError::Read {
-        path: path.into(),
-        source: std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("not UTF-8 text ({e})"),
-        ),
-    })?;
-    from_str(&text).map_err(|e| e.with_path(path.into()))
+    let text =
+        std::str::from_utf8(bytes).map_err(|e| read_error(format!("not UTF-8 text ({e})")))?;
+    from_str(text)
 }
 
 /// Parses and validates a scene given as RON text.

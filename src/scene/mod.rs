@@ -12,6 +12,6 @@ mod validate;
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
 pub use error::SceneError;
 pub use footprint::Footprint;
-pub use load::{from_str, load};
+pub use load::{from_bytes, from_str, load};
 pub use spawn::spawn;
 pub use types::*;

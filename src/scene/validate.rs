@@ -338,6 +338,16 @@ impl Scene {
                 derived.dt_critical,
                 format!("contact stiffness {:e} E", self.contact.stiffness),
             ),
+            // A subnormal safety factor or time step rounds the step to zero: a run that never moves.
+            (
+                match self.time_step {
+                    TimeStepSpec::Auto { .. } => "time_step.Auto.safety",
+                    TimeStepSpec::Fixed(_) => "time_step.Fixed",
+                },
+                "time step dt",
+                derived.dt,
+                format!("dt_crit = {:e} s", derived.dt_critical),
+            ),
         ];
         for (field, what, v, inputs) in derived_checks {
             if !usable(v) {

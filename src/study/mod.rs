@@ -118,7 +118,8 @@ impl StudyError {
             source,
         }
     }
-    /// Whether the error is the user's input (exit status 2) rather than a failure.
+    /// Whether the error is the user's input (exit status 2) rather than a failure. A folder
+    /// locked by another study counts as input: the command asked for a folder in use.
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
@@ -127,6 +128,7 @@ impl StudyError {
                 | StudyError::Invalid { .. }
                 | StudyError::Base(_)
                 | StudyError::Shard(_)
+                | StudyError::Locked { .. }
                 | StudyError::Mismatch { .. }
                 | StudyError::Merge(_)
         )
