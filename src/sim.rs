@@ -171,7 +171,7 @@ impl Sim {
                 return reason;
             }
             self.step();
-            if self.clock().step % every.max(1) == 0 {
+            if self.clock().step.is_multiple_of(every.max(1)) {
                 progress(self);
             }
         }

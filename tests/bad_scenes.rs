@@ -249,10 +249,10 @@ fn problems(out: &Output, path: &str, line: Option<usize>, keys: &[&str]) -> Vec
     if !stderr.contains(path) {
         p.push(format!("stderr does not name the file {path}"));
     }
-    if let Some(line) = line {
-        if !has_position(&stderr, &format!("{path}:{line}:")) {
-            p.push(format!("stderr does not point at `{path}:{line}:COL:`"));
-        }
+    if let Some(line) = line
+        && !has_position(&stderr, &format!("{path}:{line}:"))
+    {
+        p.push(format!("stderr does not point at `{path}:{line}:COL:`"));
     }
     for k in keys {
         if !lower.contains(&k.to_lowercase()) {

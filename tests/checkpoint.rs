@@ -224,7 +224,7 @@ fn the_cli_resumes_a_killed_run_to_the_outputs_of_a_straight_run() {
         .unwrap_or_else(|| panic!("no `resuming ... at step N` line: {err}"));
     let done = summary(&straight)["steps"].as_u64().unwrap();
     assert!(
-        step > 0 && step % 400 == 0 && step < done,
+        step > 0 && step.is_multiple_of(400) && step < done,
         "resumed at step {step} of {done}"
     );
     assert_eq!(summary(&killed), summary(&straight));
