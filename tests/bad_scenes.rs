@@ -102,7 +102,11 @@ const CASES: &[Case] = &[
     ),
     range(
         "memory_exhausting.ron",
-        &["`body.nodes_per_diameter`", "gib"],
+        &["`body.nodes_per_diameter`", "gib", "314159053 nodes"],
+    ),
+    range(
+        "memory_exhausting_rect.ron",
+        &["`body.spacing`", "gib", "400000000 nodes"],
     ),
     range(
         "horizon_below_one.ron",
@@ -152,6 +156,10 @@ const CASES: &[Case] = &[
     range(
         "safety_above_one.ron",
         &["`time_step.auto.safety`", "(0, 1]", "got 1.5"],
+    ),
+    range(
+        "safety_subnormal.ron",
+        &["`time_step.auto.safety`", "time step dt", "0e0"],
     ),
     range(
         "fixed_dt_unstable.ron",
@@ -241,10 +249,10 @@ fn problems(out: &Output, path: &str, line: Option<usize>, keys: &[&str]) -> Vec
     if !stderr.contains(path) {
         p.push(format!("stderr does not name the file {path}"));
     }
-    if let Some(line) = line {
-        if !has_position(&stderr, &format!("{path}:{line}:")) {
-            p.push(format!("stderr does not point at `{path}:{line}:COL:`"));
-        }
+    if let Some(line) = line
+        && !has_position(&stderr, &format!("{path}:{line}:"))
+    {
+        p.push(format!("stderr does not point at `{path}:{line}:COL:`"));
     }
     for k in keys {
         if !lower.contains(&k.to_lowercase()) {
