@@ -13,8 +13,8 @@ use perigrain::checkpoint::{self, CheckpointError};
 use perigrain::prelude::*;
 use perigrain::resources::FailureStats;
 
-/// 48 nodes per diameter, about 4 000 steps to the force drop; first bonds break at step 1 777,
-/// the peak is at step 3 326.
+/// 48 nodes per diameter, about 1 900 steps to the force drop; first bonds break at step 636,
+/// the peak is at step 1 455.
 const SCENE: &str = "small_defective.ron";
 
 fn fingerprint(sim: &Sim) -> (u64, Vec<ForceSampleBits>, String, Option<EndReason>) {
@@ -45,7 +45,27 @@ type ForceSampleBits = Vec<u64>;
 
 #[test]
 fn a_run_resumed_from_a_checkpoint_has_the_bits_of_a_straight_run() {
-    let scene = common::ok_scene(SCENE);
+    resumed_runs_match_the_straight_run(&common::ok_scene(SCENE), [400, 1_000]);
+}
+
+#[test]
+fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
+    let mut scene = common::ok_scene(SCENE);
+    scene.loading = perigrain::scene::Loading::Brazilian {
+        plate_speed: 1.0,
+        approach: perigrain::scene::Approach::Fast {
+            speed: 4.0,
+            ramp: 5.0,
+            slow_at_load: 0.5,
+        },
+    };
+    // Measured: the first bond breaks at step 445 (the slow-down starts there and lasts about 250
+    // steps), the peak is at 1 125: a stop during the ramp-up, one during the slow-down, one after.
+    resumed_runs_match_the_straight_run(&scene, [200, 500, 900]);
+}
+
+fn resumed_runs_match_the_straight_run<const N: usize>(scene: &Scene, stops: [u64; N]) {
+    let scene = scene.clone();
     let straight = common::with_threads(1, || {
         let mut sim = Sim::from_scene(&scene).unwrap();
         sim.run();
@@ -53,11 +73,16 @@ fn a_run_resumed_from_a_checkpoint_has_the_bits_of_a_straight_run() {
     });
     assert!(straight.1.len() > 100 && straight.3 == Some(EndReason::ForceDrop));
     // Before any bond broke, and in the middle of the fracture (bonds broken, before the peak).
-    for stop_at in [1_500, 3_000] {
+    for stop_at in stops {
         let (bytes, hash_at_stop) = common::with_threads(1, || {
             let mut sim = Sim::from_scene(&scene).unwrap();
             sim.run_steps(stop_at);
-            assert!(sim.ended().is_none());
+            assert!(
+                sim.ended().is_none(),
+                "ended by {:?} at step {} (stop {stop_at})",
+                sim.ended(),
+                sim.clock().step
+            );
             (checkpoint::encode(&mut sim, 500, 1.0), sim.state_hash())
         });
         // Resumed on another thread count: the bits must not depend on it either.

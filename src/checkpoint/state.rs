@@ -11,6 +11,7 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::components::{Bonds, Nodes, Plate, PlateForce};
+use crate::loading::plates::SpeedProgram;
 use crate::loading::tension::GripForce;
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder, Status};
@@ -35,6 +36,8 @@ pub struct BodyState {
 struct PlateState {
     plate: Plate,
     force: PlateForce,
+    /// The speed program of a fast approach: whether and when the slow-down began.
+    program: Option<SpeedProgram>,
 }
 
 /// The mutable state of a whole world, bodies and plates in entity order.
@@ -79,14 +82,15 @@ pub fn capture(world: &mut World) -> WorldState {
         .collect();
     bodies.sort_by_key(|(e, _)| *e);
     let mut plates: Vec<(Entity, PlateState)> = world
-        .query::<(Entity, &Plate, &PlateForce)>()
+        .query::<(Entity, &Plate, &PlateForce, Option<&SpeedProgram>)>()
         .iter(world)
-        .map(|(e, p, f)| {
+        .map(|(e, p, f, program)| {
             (
                 e,
                 PlateState {
                     plate: *p,
                     force: *f,
+                    program: program.copied(),
                 },
             )
         })
@@ -163,12 +167,20 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
         b.max_stretch = s.max_stretch;
         b.grid.k = s.grid_k;
     }
-    let mut q = world.query::<(Entity, &mut Plate, &mut PlateForce)>();
+    let mut q = world.query::<(
+        Entity,
+        &mut Plate,
+        &mut PlateForce,
+        Option<&mut SpeedProgram>,
+    )>();
     let mut plates: Vec<_> = q.iter_mut(world).collect();
-    plates.sort_by_key(|(e, _, _)| *e);
-    for ((_, p, f), s) in plates.iter_mut().zip(state.plates) {
+    plates.sort_by_key(|(e, ..)| *e);
+    for ((_, p, f, program), s) in plates.iter_mut().zip(state.plates) {
         **p = s.plate;
         **f = s.force;
+        if let (Some(program), Some(saved)) = (program, s.program) {
+            **program = saved;
+        }
     }
     world.insert_resource(state.clock);
     world.insert_resource(state.status);

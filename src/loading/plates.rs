@@ -26,7 +26,7 @@ impl SimPlugin for PlatesPlugin {
 /// from the first broken bond or the first step at which the measured force reached
 /// `slow_at_force`, whichever comes first. Each change of speed is a half-cosine over `ramp`. The
 /// speed is along `direction`.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct SpeedProgram {
     /// Unit direction of motion.
     pub direction: Vector,
