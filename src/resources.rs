@@ -49,6 +49,8 @@ pub enum EndReason {
     PlateTravel,
     /// The step cap was reached.
     MaxSteps,
+    /// The fragments of an impact have separated (`loading::impact`).
+    Separated,
     /// A non-finite value or runaway motion appeared.
     NumericalFailure,
 }
@@ -60,6 +62,7 @@ impl EndReason {
             EndReason::ForceDrop => "force_drop",
             EndReason::PlateTravel => "plate_travel",
             EndReason::MaxSteps => "max_steps",
+            EndReason::Separated => "separated",
             EndReason::NumericalFailure => "numerical_failure",
         }
     }
@@ -104,7 +107,9 @@ pub struct ForceSample {
     pub reaction: Real,
 }
 
-/// The force–displacement history and its peak.
+/// The force–displacement history and its peak. `record_plate_force` fills it from the
+/// [`Measured`](crate::components::Measured) plate; a loading that measures something else
+/// (grips, a wall, a shear force) overwrites the step's values with [`Recorder::set_last`].
 #[derive(Resource, Debug, Clone, Default)]
 pub struct Recorder {
     /// Record every this many steps.
@@ -121,4 +126,23 @@ pub struct Recorder {
     pub last_force: Real,
     /// Measured plate travel at the last step (m).
     pub last_displacement: Real,
+}
+
+impl Recorder {
+    /// Makes `(displacement, force, reaction)` the measured values of step `step`: the last
+    /// values, the peak if `force` passes it, and the sample of this step if one was taken.
+    pub fn set_last(&mut self, step: u64, displacement: Real, force: Real, reaction: Real) {
+        self.last_force = force;
+        self.last_displacement = displacement;
+        if force > self.peak_force {
+            self.peak_force = force;
+            self.peak_displacement = displacement;
+            self.peak_step = step;
+        }
+        if let Some(s) = self.samples.last_mut().filter(|s| s.step == step) {
+            s.force = force;
+            s.reaction = reaction;
+            s.displacement = displacement;
+        }
+    }
 }

@@ -20,21 +20,27 @@ pub struct Step;
 pub enum StepSystems {
     /// First half-kick and drift ([`integrate::kick_and_drift`]).
     KickDrift,
-    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates.
+    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates,
+    /// [`crate::loading::tension::TensionPlugin`] the grips, [`crate::loading::pulse::PulsePlugin`]
+    /// holds a plane wave, [`crate::loading::shear::ShearPlugin`] servoes and shears its top plate.
     Loading,
     /// Bond forces ([`forces::accumulate_bond_forces`]); overwrites the force arrays.
     Forces,
-    /// Bond failure ([`failure::break_overstretched_bonds`]).
+    /// Bond failure ([`failure::break_overstretched_bonds`]); the grips' force
+    /// ([`crate::loading::tension::TensionPlugin`]).
     Failure,
-    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]).
+    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]); the contact
+    /// and damping work of an impact ([`crate::loading::impact::ImpactPlugin`]).
     Contact,
     /// Global viscous damping ([`damping::apply_damping`]).
     Damping,
     /// Second half-kick and the clock ([`integrate::kick`], [`integrate::advance_clock`]).
     Kick,
-    /// Loading history ([`record::record_plate_force`]).
+    /// Loading history ([`record::record_plate_force`]), overwritten by the loadings that measure
+    /// something else (tension, impact, shear plugins).
     Record,
-    /// End-of-test and blow-up detection ([`end_of_test`]).
+    /// End-of-test and blow-up detection ([`end_of_test`]); an impact's separation
+    /// ([`crate::loading::impact::ImpactPlugin`]).
     EndOfTest,
 }
 
@@ -78,9 +84,22 @@ pub fn step_schedule() -> Schedule {
                 KickDrift, Loading, Forces, Failure, Contact, Damping, Kick, Record, EndOfTest,
             )
                 .chain(),
+        )
+        .configure_sets(
+            LoadingRecord
+                .in_set(Record)
+                .after(record::record_plate_force),
         );
     s
 }
+
+/// The recorders of the loadings that measure something other than the plates' normal force
+/// (grips, a wall, a shear force): in [`StepSystems::Record`], after `record_plate_force`, whose
+/// values of the step they overwrite. One loading is active per run (each recorder queries its
+/// own loader), so they may run in any order among themselves: add a recorder with
+/// `.in_set(LoadingRecord).ambiguous_with(LoadingRecord)`.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LoadingRecord;
 
 /// The engine's own systems: integration, forces, failure, contact, damping, recording, end.
 pub struct CorePlugin;
@@ -125,6 +144,8 @@ impl Sim {
         crate::loading::plates::PlatesPlugin.build(&mut sim);
         crate::loading::tension::TensionPlugin.build(&mut sim);
         crate::loading::pulse::PulsePlugin.build(&mut sim);
+        crate::loading::impact::ImpactPlugin.build(&mut sim);
+        crate::loading::shear::ShearPlugin.build(&mut sim);
         crate::scene::spawn(&mut sim.world, scene, &sim.derived);
         Ok(sim)
     }

@@ -7,6 +7,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::components::Lattice;
+use crate::loading::history::LoadingHistory;
 use crate::output::{self, Summary};
 use crate::resources::Recorder;
 use crate::sim::Sim;
@@ -109,6 +110,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             summary.mean_fragment_area_ratio
         );
         println!("broken bonds      {}", r.broken_bonds);
+        for (name, value) in &summary.loading_results {
+            println!("{name:<26} {value:.6e}");
+        }
         if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius)
         {
             println!(
@@ -152,6 +156,9 @@ pub fn write_outputs(
     let rec = sim.world.resource::<Recorder>();
     output::write_force_csv(&out.join("force.csv"), &rec.samples)
         .with_context(|| ctx("force.csv"))?;
+    if let Some(h) = sim.world.get_resource::<LoadingHistory>() {
+        output::write_history_csv(&out.join(h.file), h).with_context(|| ctx(h.file))?;
+    }
     let (nodes, _) = sim.body();
     output::write_nodes_csv(&out.join("nodes.csv"), nodes, r).with_context(|| ctx("nodes.csv"))?;
     let lattice = lattice(sim);

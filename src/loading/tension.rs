@@ -16,8 +16,7 @@ use bevy_ecs::prelude::*;
 use crate::components::Nodes;
 use crate::math::Real;
 use crate::resources::{Clock, Recorder};
-use crate::sim::{Sim, SimPlugin, StepSystems};
-use crate::systems::record::record_plate_force;
+use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
 
 /// The two grips of a tension test.
 #[derive(Resource, Debug, Clone)]
@@ -71,8 +70,8 @@ impl SimPlugin for TensionPlugin {
         sim.add_systems(measure_grip_force.in_set(StepSystems::Failure).run_if(on));
         sim.add_systems(
             record_grip_force
-                .in_set(StepSystems::Record)
-                .after(record_plate_force)
+                .in_set(LoadingRecord)
+                .ambiguous_with(LoadingRecord)
                 .run_if(on),
         );
     }

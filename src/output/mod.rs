@@ -9,7 +9,7 @@ mod vtu;
 
 pub use images::{write_damage_png, write_fragments_png};
 pub use summary::Summary;
-pub use tables::{write_force_csv, write_nodes_csv};
+pub use tables::{write_force_csv, write_history_csv, write_nodes_csv};
 pub use vtu::write_vtu;
 
 use std::io::Write;

@@ -72,6 +72,11 @@ pub struct Summary {
     pub bond_updates_per_second: f64,
     /// Threads of the run.
     pub threads: usize,
+    /// The loading's kind (`brazilian`, `tension`, `pulse`, `impact`, `shear`).
+    pub loading: String,
+    /// The loading's own figures (`loading::summary`): the energy budget of an impact, the peak
+    /// shear force of a shear test; empty for the others.
+    pub loading_results: std::collections::BTreeMap<String, f64>,
 }
 
 impl Summary {
@@ -127,6 +132,11 @@ impl Summary {
                 0.0
             },
             threads,
+            loading: sim.scene().loading.kind().into(),
+            loading_results: crate::loading::summary(sim)
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
         }
     }
 

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use crate::analysis::TestResults;
 use crate::components::Nodes;
+use crate::loading::history::LoadingHistory;
 use crate::resources::ForceSample;
 
 fn csv_err(e: csv::Error) -> std::io::Error {
@@ -63,6 +64,22 @@ pub fn write_nodes_csv(path: &Path, nodes: &Nodes, r: &TestResults) -> std::io::
                 s[2].to_string(),
             ])
             .map_err(csv_err)?;
+        }
+        c.flush()
+    })
+}
+
+/// A loading's own history table, its columns as named.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_history_csv(path: &Path, history: &LoadingHistory) -> std::io::Result<()> {
+    super::write_atomic(path, |w| {
+        let mut c = csv::Writer::from_writer(w);
+        c.write_record(history.columns).map_err(csv_err)?;
+        for row in &history.rows {
+            c.write_record(row.iter().map(f64::to_string))
+                .map_err(csv_err)?;
         }
         c.flush()
     })

@@ -113,7 +113,12 @@ impl Derived {
             }
             // Each grip moves at `grip_speed`: the strain reaches s0 after s0·L/(2v).
             Loading::Tension { grip_speed, .. } => Some(diameter * s0 / (2.0 * grip_speed)),
-            Loading::Pulse { .. } => None,
+            // An impact has no loading rate to compare with the transit time.
+            Loading::Pulse { .. } | Loading::Impact { .. } => None,
+            Loading::Shear { shear_speed, .. } => scene
+                .stop
+                .max_plate_travel
+                .map(|travel| travel / shear_speed),
         };
         Derived {
             spacing: dx,

@@ -8,8 +8,10 @@ use crate::components::{ContactLaw, Defect, Material, Nodes, Particle};
 use crate::discretize::{
     Segment, apply_defects, build_bonds, disk_lattice, rect_lattice, sample_defects,
 };
+use crate::loading::impact::spawn_impact;
 use crate::loading::plates::{spawn_brazilian, spawn_plates_at};
 use crate::loading::pulse::{PlaneWave, pulse_velocity};
+use crate::loading::shear::spawn_shear;
 use crate::loading::tension::spawn_tension;
 use crate::math::Vector;
 use crate::resources::{Clock, Damping, EndCondition, FailureStats, Recorder, RunSeed, Status};
@@ -169,6 +171,27 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
                 world.insert_resource(PlaneWave);
             }
         }
+        Loading::Impact {
+            speed,
+            angle,
+            spin,
+            settle_transits,
+        } => spawn_impact(
+            world,
+            body,
+            (speed, angle, spin),
+            (settle_transits * d.transit_time / d.dt).ceil() as u64,
+            d.spacing,
+        ),
+        Loading::Shear {
+            normal_force,
+            shear_speed,
+            servo_speed,
+        } => spawn_shear(
+            world,
+            (ymin, ymax, d.spacing),
+            (normal_force, shear_speed, servo_speed),
+        ),
     }
 
     world.insert_resource(Clock {
@@ -179,7 +202,10 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     world.insert_resource(Damping { gamma: d.damping });
     world.insert_resource(RunSeed(scene.seed));
     world.insert_resource(EndCondition {
-        force_below_peak_fraction: scene.stop.force_below_peak_fraction,
+        force_below_peak_fraction: scene
+            .stop
+            .force_below_peak_fraction
+            .filter(|_| scene.loading.ends_on_force_drop()),
         max_plate_travel: scene.stop.max_plate_travel,
         max_steps: scene.stop.max_steps,
     });

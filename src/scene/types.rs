@@ -304,6 +304,89 @@ pub enum Loading {
         #[serde(default)]
         plane_wave: bool,
     },
+    /// A particle thrown at a fixed rigid wall (`loading::impact`). Every node starts with the
+    /// velocity of one rigid motion: the centre of mass moves at `speed` towards the wall, at
+    /// `angle` from the wall's normal, and the body spins at `spin`. The wall is a plate below the
+    /// particle touching its lowest node row with zero overlap, so contact begins at once, with
+    /// the scene's contact law (penalty, Coulomb friction, viscosity). The measured force is the
+    /// wall's normal force. The test ends when the fragments have separated: once the wall has
+    /// been touched and then, over a window of `settle_transits` wave transit times `D/c`, no node
+    /// has touched it and fewer than 0.1% of the bonds have broken
+    /// (`loading::impact::SETTLED_BREAK_FRACTION`); `stop.force_below_peak_fraction` does not
+    /// apply. Or at the step cap.
+    Impact {
+        /// Impact speed of the centre of mass (m/s).
+        speed: f64,
+        /// Angle between the velocity and the wall's normal (degrees, in `[0, 90)`; default 0,
+        /// a normal impact); the tangential part of the velocity is along +x.
+        #[serde(default)]
+        angle: f64,
+        /// Spin (rad/s, counter-clockwise; default 0).
+        #[serde(default)]
+        spin: f64,
+        /// Quiet window (in wave transit times `D/c`) without wall contact and with fracture
+        /// stopped after which the fragments count as separated (default 5: a crack crosses
+        /// the particle in about two transit times at the Rayleigh speed, so five leave the
+        /// last cracks time to run and the rebound time to clear the wall).
+        #[serde(default = "default_settle_transits")]
+        settle_transits: f64,
+    },
+    /// Shear between two plates (`loading::shear`): the bottom plate is fixed; the top plate is
+    /// held at a constant normal force by a servo and, once that force is first reached, moves
+    /// sideways (+x) at `shear_speed`. The servo sets the top plate's normal speed towards the
+    /// body to `servo_speed·(F_set − F)/F_set`, clamped to `±servo_speed`, from the normal force
+    /// `F` of the last step: the force error relaxes with the time constant
+    /// `F_set/(k·servo_speed)`, `k` the stiffness of the body and contacts between the plates.
+    /// The measured force is the shear force on the top plate, its displacement the sideways
+    /// travel.
+    Shear {
+        /// Normal (confining) force on the top plate (N per m of thickness).
+        normal_force: f64,
+        /// Sideways speed of the top plate (m/s).
+        shear_speed: f64,
+        /// The servo's largest normal speed (m/s, default 0.5).
+        #[serde(default = "default_servo_speed")]
+        servo_speed: f64,
+    },
+}
+
+/// An impact's default quiet time before the fragments count as separated (wave transit times).
+fn default_settle_transits() -> f64 {
+    5.0
+}
+
+/// The shear test's default servo speed (m/s).
+fn default_servo_speed() -> f64 {
+    0.5
+}
+
+impl Loading {
+    /// The loading's name in outputs (`brazilian`, `tension`, `pulse`, `impact`, `shear`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Loading::Brazilian { .. } => "brazilian",
+            Loading::Tension { .. } => "tension",
+            Loading::Pulse { .. } => "pulse",
+            Loading::Impact { .. } => "impact",
+            Loading::Shear { .. } => "shear",
+        }
+    }
+    /// The speed a study sweeps and a results row reports (m/s): the plate speed of a Brazilian
+    /// test, the grip speed of a tension test, the impact speed, the shear speed.
+    pub fn speed(&self) -> Option<f64> {
+        match *self {
+            Loading::Brazilian { plate_speed, .. } => Some(plate_speed),
+            Loading::Tension { grip_speed, .. } => Some(grip_speed),
+            Loading::Impact { speed, .. } => Some(speed),
+            Loading::Shear { shear_speed, .. } => Some(shear_speed),
+            Loading::Pulse { .. } => None,
+        }
+    }
+    /// Whether `stop.force_below_peak_fraction` applies. An impact's force drops to zero at every
+    /// rebound whether or not the particle broke, so it ends on separation instead.
+    pub fn ends_on_force_drop(&self) -> bool {
+        !matches!(self, Loading::Impact { .. })
+    }
 }
 
 /// Penalty contact with regularized Coulomb friction.
@@ -394,11 +477,14 @@ impl Default for TimeStepSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StopSpec {
-    /// End once, after the peak and with at least one bond broken, the plate force has fallen below
-    /// this fraction of its peak (default 0.3). `None` disables it.
+    /// End once, after the peak and with at least one bond broken, the measured force (plate, grip
+    /// or shear force) has fallen below this fraction of its peak (default 0.3). `None` disables
+    /// it. An impact ignores it (see [`Loading::ends_on_force_drop`]).
     #[serde(default = "default_force_drop")]
     pub force_below_peak_fraction: Option<f64>,
-    /// End once the plate has travelled this far (m). `None` disables it (default).
+    /// End once the loading's displacement reaches this (m): the measured plate's travel (Brazilian),
+    /// the grip travel (tension), the centre of mass's travel towards the wall (impact), the top
+    /// plate's sideways travel (shear). `None` disables it (default).
     #[serde(default)]
     pub max_plate_travel: Option<f64>,
     /// Hard cap on the step count (default 200 000).

@@ -256,6 +256,41 @@ impl Scene {
                     ));
                 }
             }
+            Loading::Impact {
+                speed,
+                angle,
+                spin,
+                settle_transits,
+            } => {
+                positive("loading.Impact.speed", speed)?;
+                if !(angle.is_finite() && (0.0..90.0).contains(&angle)) {
+                    return Err(bad(
+                        "loading.Impact.angle",
+                        format!(
+                            "expected an angle from the wall's normal in [0, 90) degrees, got {angle}"
+                        ),
+                    ));
+                }
+                if !spin.is_finite() {
+                    return Err(bad(
+                        "loading.Impact.spin",
+                        format!("expected a finite spin, got {spin}"),
+                    ));
+                }
+                positive("loading.Impact.settle_transits", settle_transits)?;
+                // Without a contact spring the particle would fly through the wall.
+                positive("contact.stiffness", self.contact.stiffness)?;
+            }
+            Loading::Shear {
+                normal_force,
+                shear_speed,
+                servo_speed,
+            } => {
+                positive("loading.Shear.normal_force", normal_force)?;
+                positive("loading.Shear.shear_speed", shear_speed)?;
+                positive("loading.Shear.servo_speed", servo_speed)?;
+                positive("contact.stiffness", self.contact.stiffness)?;
+            }
         }
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;

@@ -1,0 +1,134 @@
+//! The work that the plates' contacts and the global damping do on a body, integrated step by
+//! step, so that a loading can draw an energy balance without any change to the contact or
+//! damping systems.
+//!
+//! [`account_energy`] runs in [`StepSystems::Contact`](crate::sim::StepSystems::Contact), after
+//! the contact pass, where the positions are `x(n+1)` and the velocities the half-step
+//! `v(n+1/2)` that contact and damping read. It recomputes each node's contact force with the
+//! contact kernel itself ([`plate_contact`] on a zeroed array: the same bits as the force the
+//! node got) and its damping force with the damping kernel, and adds the trapezoidal work
+//! `½(f(n) + f(n+1))·(x(n+1) − x(n))`. That is the rule under which velocity-Verlet balances
+//! kinetic energy exactly: `ΔKE = Σ ½(f(n) + f(n+1))·Δx` plus a term `Σ(|f(N)|² − |f(0)|²)·dt²/8m`
+//! that telescopes to the end points and is negligible here.
+
+use bevy_ecs::prelude::*;
+
+use crate::components::{Bonds, ContactLaw, Nodes, Plate, PlateForce};
+use crate::math::{Real, Vector};
+use crate::resources::{Clock, Damping};
+use crate::systems::contact::plate_contact;
+use crate::systems::damping::viscous_damping;
+
+/// Running totals of the work done on one body (J per unit thickness), and the last step's
+/// forces they integrate from.
+#[derive(Resource, Debug, Clone)]
+pub struct EnergyLedger {
+    /// The body.
+    pub body: Entity,
+    /// Work of the normal contact forces on the body: minus the energy stored in the contact
+    /// springs for fixed plates (the penalty is elastic).
+    pub contact_normal_work: Real,
+    /// Energy dissipated by friction and its viscous regularization: minus the work of the
+    /// tangential contact forces over each node's slip relative to the plate.
+    pub friction_dissipated: Real,
+    /// Energy dissipated by the global damping: minus the damping forces' work.
+    pub damping_dissipated: Real,
+    prev_pos: Vec<Vector>,
+    prev_damping: Vec<Vector>,
+    /// Per plate: its entity, the last normal and tangential contact force of each node.
+    prev_contact: Vec<(Entity, Vec<Vector>, Vec<Vector>)>,
+    scratch: Vec<Vector>,
+    chunks: Vec<PlateForce>,
+}
+
+impl EnergyLedger {
+    /// A ledger for `body` starting at `pos` with no force (the engine's forces start at zero).
+    pub fn new(body: Entity, pos: &[Vector]) -> Self {
+        Self {
+            body,
+            contact_normal_work: 0.0,
+            friction_dissipated: 0.0,
+            damping_dissipated: 0.0,
+            prev_pos: pos.to_vec(),
+            prev_damping: vec![Vector::ZERO; pos.len()],
+            prev_contact: Vec::new(),
+            scratch: vec![Vector::ZERO; pos.len()],
+            chunks: Vec::new(),
+        }
+    }
+}
+
+/// Adds the step's contact and damping work to the [`EnergyLedger`].
+pub fn account_energy(
+    clock: Res<Clock>,
+    damping: Res<Damping>,
+    mut ledger: ResMut<EnergyLedger>,
+    bodies: Query<(&Nodes, &ContactLaw)>,
+    plates: Query<(Entity, &Plate)>,
+) -> Result {
+    let ledger = &mut *ledger;
+    let (nodes, law) = bodies.get(ledger.body)?;
+    let n = nodes.len();
+    for (entity, plate) in &plates {
+        let at = match ledger.prev_contact.iter().position(|p| p.0 == entity) {
+            Some(at) => at,
+            None => {
+                let zero = vec![Vector::ZERO; n];
+                ledger.prev_contact.push((entity, zero.clone(), zero));
+                ledger.prev_contact.len() - 1
+            }
+        };
+        ledger.scratch.fill(Vector::ZERO);
+        plate_contact(
+            &nodes.pos,
+            &nodes.vel,
+            &mut ledger.scratch,
+            law,
+            plate,
+            &mut ledger.chunks,
+        );
+        let (_, prev_n, prev_t) = &mut ledger.prev_contact[at];
+        let slip_of_plate = plate.velocity * clock.dt;
+        let (mut normal_work, mut tangential_work) = (0.0, 0.0);
+        for i in 0..n {
+            let f = ledger.scratch[i];
+            if f == Vector::ZERO && prev_n[i] == Vector::ZERO && prev_t[i] == Vector::ZERO {
+                continue;
+            }
+            let f_n = plate.normal * f.dot(plate.normal);
+            let f_t = f - f_n;
+            let dx = nodes.pos[i] - ledger.prev_pos[i];
+            normal_work += 0.5 * (prev_n[i] + f_n).dot(dx);
+            tangential_work += 0.5 * (prev_t[i] + f_t).dot(dx - slip_of_plate);
+            prev_n[i] = f_n;
+            prev_t[i] = f_t;
+        }
+        ledger.contact_normal_work += normal_work;
+        ledger.friction_dissipated -= tangential_work;
+    }
+    if damping.gamma != 0.0 {
+        ledger.scratch.fill(Vector::ZERO);
+        viscous_damping(&mut ledger.scratch, &nodes.vel, &nodes.mass, damping.gamma);
+        let mut work = 0.0;
+        for i in 0..n {
+            let dx = nodes.pos[i] - ledger.prev_pos[i];
+            work += 0.5 * (ledger.prev_damping[i] + ledger.scratch[i]).dot(dx);
+        }
+        ledger.prev_damping.copy_from_slice(&ledger.scratch);
+        ledger.damping_dissipated -= work;
+    }
+    ledger.prev_pos.copy_from_slice(&nodes.pos);
+    Ok(())
+}
+
+/// Energy that the broken bonds took to break: `Σ ½·k_b·|ξ_b|·s0²` over the broken bonds, each
+/// counted once (J per unit thickness), the work to failure of a PMB bond, as in the fracture
+/// energy case of the verification suite (`validation::fracture::cut_energy`).
+pub fn fracture_energy(bonds: &Bonds, s0: Real) -> Real {
+    let halves: Real = (0..bonds.neighbor.len())
+        .filter(|&b| !bonds.intact[b])
+        .map(|b| 0.5 * bonds.stiffness[b] * bonds.rest_len[b] * s0 * s0)
+        .sum();
+    // Every bond is stored from both ends.
+    0.5 * halves
+}

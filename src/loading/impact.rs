@@ -1,0 +1,338 @@
+//! Impact on a rigid wall: a particle thrown at a fixed plate (`Loading::Impact`).
+//!
+//! The wall is an ordinary [`Plate`] entity with an [`ImpactWall`] component, so the engine's
+//! contact and friction system (`contact::apply_plate_contact`) is what stops the particle; this
+//! plugin adds no force. Its systems:
+//!
+//! - [`StepSystems::Contact`]: [`account_energy`] integrates the contact and damping work
+//!   (after the contact pass);
+//! - [`StepSystems::Record`]: [`record_impact`] makes the wall's normal force the measured force
+//!   and the centre of mass's travel towards the wall the displacement (`force.csv`), and samples
+//!   the energy budget into `impact.csv`;
+//! - [`StepSystems::EndOfTest`]: [`detect_separation`] ends the test once the fragments have
+//!   separated: the wall was touched, and then for a window of `settle_transits` wave transit
+//!   times no node touched it (so the centre of mass flies free at its rebound velocity) and
+//!   fewer than [`SETTLED_BREAK_FRACTION`] of the bonds broke (fracture has stopped, but for the
+//!   trickle of a debris cloud). Kinetic energy is not a steadiness test: without damping it keeps
+//!   trading with the strain energy of the vibrating fragments, and with damping it decays in
+//!   free flight, so the criterion is on contact and failure only.
+//!
+//! Energy budget (J per unit thickness): the initial kinetic energy `K0` is
+//! `K + U + C + D_f + D_d + G_b`: kinetic, bond strain, contact spring, dissipated by friction
+//! and by damping ([`EnergyLedger`]), and the work to failure of the broken bonds
+//! ([`fracture_energy`]); `energy_balance_error` is the relative mismatch.
+
+use bevy_ecs::prelude::*;
+
+use super::energy_ledger::{EnergyLedger, account_energy, fracture_energy};
+use super::history::LoadingHistory;
+use crate::components::{Bonds, ContactLaw, Material, Nodes, Plate, PlateForce};
+use crate::math::{Real, Vector};
+use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
+use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::systems::contact::{apply_plate_contact, contact_energy};
+use crate::systems::end_of_test::detect_end_of_test;
+use crate::validation::{kinetic_energy, strain_energy};
+
+/// The loader of an impact: on the wall's entity, beside its [`Plate`] and [`PlateForce`].
+#[derive(Component, Debug, Clone)]
+pub struct ImpactWall {
+    /// The body thrown at it.
+    pub body: Entity,
+    /// Steps without contact and without failure after which the fragments count as separated.
+    pub settle_steps: u64,
+    /// Kinetic energy at the start (J per unit thickness): the impact energy.
+    pub initial_kinetic: Real,
+    /// Centre of mass at the start (m).
+    pub centre_start: Vector,
+    /// Velocity of the centre of mass at the start (m/s).
+    pub velocity_start: Vector,
+    /// Bonds of the body, each counted once.
+    pub bond_count: usize,
+    /// Whether a node has touched the wall yet.
+    pub touched: bool,
+    /// First step of the current quiet-check window.
+    pub window_start: u64,
+    /// Bonds broken before the window.
+    pub broken_at_window_start: u64,
+    /// Whether a node touched the wall during the window.
+    pub contact_in_window: bool,
+}
+
+/// Bonds that may break within one window of a separated impact, as a fraction of the body's
+/// bonds: a pulverized particle's debris cloud keeps stretching the last long bonds between
+/// diverging nodes for a long time (about 0.1% of the bonds per five transit times at 40 m/s on
+/// the shipped scene), without changing its fragments.
+pub const SETTLED_BREAK_FRACTION: Real = 1e-3;
+
+/// Columns of `impact.csv`.
+pub const HISTORY_COLUMNS: &[&str] = &[
+    "step",
+    "time",
+    "kinetic",
+    "strain",
+    "contact_spring",
+    "friction_dissipated",
+    "damping_dissipated",
+    "fracture",
+    "balance_error",
+    "wall_force",
+    "centre_vx",
+    "centre_vy",
+    "broken_bonds",
+];
+
+/// The impact's systems; inert without an [`ImpactWall`].
+pub struct ImpactPlugin;
+
+impl SimPlugin for ImpactPlugin {
+    fn build(&self, sim: &mut Sim) {
+        sim.add_systems(
+            account_energy
+                .in_set(StepSystems::Contact)
+                .after(apply_plate_contact)
+                .run_if(resource_exists::<EnergyLedger>),
+        );
+        sim.add_systems(
+            record_impact
+                .in_set(LoadingRecord)
+                .ambiguous_with(LoadingRecord),
+        );
+        sim.add_systems(
+            detect_separation
+                .in_set(StepSystems::EndOfTest)
+                .after(detect_end_of_test),
+        );
+    }
+}
+
+/// The initial velocity of a node at `x`: the rigid motion of centre velocity `v` and spin
+/// `spin` (rad/s, counter-clockwise) about `centre`.
+pub fn rigid_velocity(x: Vector, centre: Vector, v: Vector, spin: Real) -> Vector {
+    v + spin * (x - centre).perp()
+}
+
+/// Mass-weighted centre and velocity of the nodes.
+pub fn centre_of_mass(nodes: &Nodes) -> (Vector, Vector) {
+    let (mut m, mut x, mut v) = (0.0, Vector::ZERO, Vector::ZERO);
+    for i in 0..nodes.len() {
+        m += nodes.mass[i];
+        x += nodes.mass[i] * nodes.pos[i];
+        v += nodes.mass[i] * nodes.vel[i];
+    }
+    (x / m, v / m)
+}
+
+/// Sets the body's initial motion and spawns the wall below it, touching its lowest node row with
+/// zero overlap (contact radius `dx/2`). `angle` in degrees from the wall's normal.
+pub fn spawn_impact(
+    world: &mut World,
+    body: Entity,
+    (speed, angle, spin): (Real, Real, Real),
+    settle_steps: u64,
+    spacing: Real,
+) {
+    let bond_count = world.get::<Bonds>(body).map_or(0, Bonds::bond_count);
+    let mut nodes = world.get_mut::<Nodes>(body).expect("the body has nodes");
+    let (centre, _) = centre_of_mass(&nodes);
+    let a = angle.to_radians();
+    let v = speed * Vector::new(a.sin(), -a.cos());
+    let Nodes { pos, vel, .. } = &mut *nodes;
+    for (u, x) in vel.iter_mut().zip(pos.iter()) {
+        *u = rigid_velocity(*x, centre, v, spin);
+    }
+    let ymin = pos.iter().map(|p| p.y).fold(Real::INFINITY, Real::min);
+    let initial_kinetic = kinetic_energy(&nodes);
+    let ledger = EnergyLedger::new(body, &nodes.pos);
+    world.spawn((
+        Plate::new(
+            Vector::new(0.0, ymin - 0.5 * spacing),
+            Vector::new(0.0, 1.0),
+        ),
+        PlateForce::default(),
+        ImpactWall {
+            body,
+            settle_steps,
+            initial_kinetic,
+            centre_start: centre,
+            velocity_start: v,
+            bond_count,
+            touched: false,
+            window_start: 0,
+            broken_at_window_start: 0,
+            contact_in_window: false,
+        },
+        Name::new("wall"),
+    ));
+    world.insert_resource(ledger);
+    world.insert_resource(LoadingHistory::new("impact.csv", HISTORY_COLUMNS));
+}
+
+/// Where the impact's energy went (J per unit thickness).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBudget {
+    /// Kinetic energy at the start.
+    pub initial_kinetic: Real,
+    /// Kinetic energy now.
+    pub kinetic: Real,
+    /// Strain energy of the intact bonds.
+    pub strain: Real,
+    /// Energy in the contact springs.
+    pub contact_spring: Real,
+    /// Work of the normal contact forces on the body (≈ −`contact_spring`: the penalty is elastic).
+    pub contact_normal_work: Real,
+    /// Dissipated by friction and its viscous regularization.
+    pub friction_dissipated: Real,
+    /// Dissipated by the global damping.
+    pub damping_dissipated: Real,
+    /// Work to failure of the broken bonds.
+    pub fracture: Real,
+}
+
+impl EnergyBudget {
+    /// `(K + U + C + D_f + D_d + G_b − K0)/K0`.
+    pub fn balance_error(&self) -> Real {
+        (self.kinetic
+            + self.strain
+            + self.contact_spring
+            + self.friction_dissipated
+            + self.damping_dissipated
+            + self.fracture
+            - self.initial_kinetic)
+            / self.initial_kinetic
+    }
+}
+
+/// The energy budget of `nodes` and `bonds` against `wall`.
+pub fn energy_budget(
+    nodes: &Nodes,
+    bonds: &Bonds,
+    material: &Material,
+    law: &ContactLaw,
+    wall: (&ImpactWall, &Plate),
+    ledger: &EnergyLedger,
+) -> EnergyBudget {
+    EnergyBudget {
+        initial_kinetic: wall.0.initial_kinetic,
+        kinetic: kinetic_energy(nodes),
+        strain: strain_energy(nodes, bonds),
+        contact_spring: contact_energy(&nodes.pos, law, wall.1),
+        contact_normal_work: ledger.contact_normal_work,
+        friction_dissipated: ledger.friction_dissipated,
+        damping_dissipated: ledger.damping_dissipated,
+        fracture: fracture_energy(bonds, material.critical_stretch),
+    }
+}
+
+/// Records the wall force and the centre's travel every step, and the energy budget every
+/// `record_every` steps.
+#[allow(clippy::type_complexity, reason = "one query per kind of entity")]
+pub fn record_impact(
+    clock: Res<Clock>,
+    stats: Res<FailureStats>,
+    mut recorder: ResMut<Recorder>,
+    ledger: Option<Res<EnergyLedger>>,
+    mut history: Option<ResMut<LoadingHistory>>,
+    walls: Query<(&ImpactWall, &Plate, &PlateForce)>,
+    bodies: Query<(&Nodes, &Bonds, &Material, &ContactLaw)>,
+) -> Result {
+    for (wall, plate, force) in &walls {
+        let (nodes, bonds, material, law) = bodies.get(wall.body)?;
+        let (centre, velocity) = centre_of_mass(nodes);
+        let travel = (wall.centre_start - centre).dot(plate.normal);
+        recorder.set_last(clock.step, travel, force.normal, force.tangential);
+        let (Some(ledger), Some(history)) = (ledger.as_deref(), history.as_deref_mut()) else {
+            continue;
+        };
+        if !clock.step.is_multiple_of(recorder.every) {
+            continue;
+        }
+        let e = energy_budget(nodes, bonds, material, law, (wall, plate), ledger);
+        history.rows.push(vec![
+            clock.step as Real,
+            clock.time,
+            e.kinetic,
+            e.strain,
+            e.contact_spring,
+            e.friction_dissipated,
+            e.damping_dissipated,
+            e.fracture,
+            e.balance_error(),
+            force.normal,
+            velocity.x,
+            velocity.y,
+            stats.broken_total as Real,
+        ]);
+    }
+    Ok(())
+}
+
+/// Ends the test once the fragments have separated (see the module's doc): checked at the end
+/// of every window of `settle_steps`, so it ends within two windows of the separation.
+pub fn detect_separation(
+    clock: Res<Clock>,
+    stats: Res<FailureStats>,
+    mut status: ResMut<Status>,
+    mut walls: Query<(&mut ImpactWall, &PlateForce)>,
+) {
+    for (mut wall, force) in &mut walls {
+        if force.contacts > 0 {
+            wall.touched = true;
+            wall.contact_in_window = true;
+        }
+        if clock.step < wall.window_start + wall.settle_steps {
+            continue;
+        }
+        let broke = stats.broken_total - wall.broken_at_window_start;
+        if status.ended.is_none()
+            && wall.touched
+            && !wall.contact_in_window
+            && broke as Real <= SETTLED_BREAK_FRACTION * wall.bond_count as Real
+        {
+            status.ended = Some(EndReason::Separated);
+        }
+        wall.window_start = clock.step;
+        wall.broken_at_window_start = stats.broken_total;
+        wall.contact_in_window = false;
+    }
+}
+
+/// The impact's figures for `summary.json`: speeds, the energy budget, the restitution.
+pub fn summary(sim: &Sim) -> Vec<(&'static str, Real)> {
+    let world = &sim.world;
+    let Some(mut walls) = world.try_query::<(&ImpactWall, &Plate)>() else {
+        return Vec::new();
+    };
+    let Some((wall, plate)) = walls.iter(world).next() else {
+        return Vec::new();
+    };
+    let Some(mut bodies) = world.try_query::<(&Nodes, &Bonds, &Material, &ContactLaw)>() else {
+        return Vec::new();
+    };
+    let Ok((nodes, bonds, material, law)) = bodies.get(world, wall.body) else {
+        return Vec::new();
+    };
+    let Some(ledger) = world.get_resource::<EnergyLedger>() else {
+        return Vec::new();
+    };
+    let e = energy_budget(nodes, bonds, material, law, (wall, plate), ledger);
+    let (_, v) = centre_of_mass(nodes);
+    let v0 = wall.velocity_start;
+    let n = plate.normal;
+    let mut out = vec![
+        ("impact_speed", v0.length()),
+        ("impact_energy", e.initial_kinetic),
+        ("kinetic_energy", e.kinetic),
+        ("strain_energy", e.strain),
+        ("contact_spring_energy", e.contact_spring),
+        ("contact_normal_work", e.contact_normal_work),
+        ("friction_dissipated", e.friction_dissipated),
+        ("damping_dissipated", e.damping_dissipated),
+        ("fracture_energy_dissipated", e.fracture),
+        ("energy_balance_error", e.balance_error()),
+        ("rebound_speed", v.length()),
+    ];
+    // Normal coefficient of restitution of the centre of mass.
+    out.push(("restitution", -v.dot(n) / v0.dot(n)));
+    out
+}

@@ -1,0 +1,198 @@
+//! Shear between two plates under a constant normal force (`Loading::Shear`).
+//!
+//! The bottom plate is fixed. The top plate carries a [`ShearPlate`]: [`drive_shear`] (in
+//! [`StepSystems::Loading`], before `move_plates`, which then moves every plate by its velocity)
+//! sets its velocity each step from a servo on its normal force and, once that force has first
+//! come within [`CONFINED`] of the set value, a constant sideways speed. The servo is
+//! proportional: normal speed towards the body `v_servo·(F_set − F)/F_set`, clamped to
+//! `±v_servo`, with `F` the normal contact force of the last step. It was chosen over a massive
+//! plate because it has no plate mass to pick and no oscillation of its own: the force error
+//! relaxes with the time constant `F_set/(k·v_servo)`, `k` the stiffness of the particle and its
+//! contacts between the plates, to be kept above a few wave transit times.
+//!
+//! [`record_shear`] (in [`StepSystems::Record`]) makes the shear force on the top plate (the
+//! force resisting its sideways motion) the measured force, its sideways travel the displacement
+//! and its normal force the reaction (`force.csv`), and samples both plates' forces into
+//! `shear.csv`. The generic end conditions then read the shear force and the sideways travel.
+
+use bevy_ecs::prelude::*;
+
+use super::history::LoadingHistory;
+use super::plates::move_plates;
+use crate::components::{Plate, PlateForce};
+use crate::math::{Real, Vector};
+use crate::resources::{Clock, Recorder};
+use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
+
+/// Relative normal-force error within which the confinement counts as reached and shearing starts.
+pub const CONFINED: Real = 0.01;
+
+/// The loader of a shear test, on the top plate's entity.
+#[derive(Component, Debug, Clone)]
+pub struct ShearPlate {
+    /// Normal force to hold (N per m of thickness).
+    pub normal_force: Real,
+    /// Sideways speed once confined (m/s, along +x).
+    pub shear_speed: Real,
+    /// The servo's largest normal speed (m/s).
+    pub servo_speed: Real,
+    /// Step at which shearing started (`None` while confining).
+    pub shearing_since: Option<u64>,
+}
+
+/// Marks the fixed bottom plate of a shear test.
+#[derive(Component, Debug, Clone, Copy, Default)]
+pub struct ShearBase;
+
+/// Columns of `shear.csv`.
+pub const HISTORY_COLUMNS: &[&str] = &[
+    "step",
+    "time",
+    "shear_travel",
+    "normal_travel",
+    "shear_force",
+    "normal_force",
+    "base_shear_force",
+    "base_normal_force",
+    "shearing",
+];
+
+/// The shear test's systems; inert without a [`ShearPlate`].
+pub struct ShearPlugin;
+
+impl SimPlugin for ShearPlugin {
+    fn build(&self, sim: &mut Sim) {
+        sim.add_systems(drive_shear.in_set(StepSystems::Loading).before(move_plates));
+        sim.add_systems(
+            record_shear
+                .in_set(LoadingRecord)
+                .ambiguous_with(LoadingRecord),
+        );
+    }
+}
+
+/// The servo's normal speed towards the body (m/s) at normal force `force`.
+pub fn servo_speed(plate: &ShearPlate, force: Real) -> Real {
+    let error = (plate.normal_force - force) / plate.normal_force;
+    plate.servo_speed * error.clamp(-1.0, 1.0)
+}
+
+/// Sets the top plate's velocity: the servo along its normal, the shear speed along +x once
+/// confined.
+pub fn drive_shear(
+    clock: Res<Clock>,
+    mut plates: Query<(&mut ShearPlate, &mut Plate, &PlateForce)>,
+) {
+    for (mut shear, mut plate, force) in &mut plates {
+        if shear.shearing_since.is_none()
+            && (force.normal - shear.normal_force).abs() <= CONFINED * shear.normal_force
+        {
+            shear.shearing_since = Some(clock.step);
+        }
+        let sideways = if shear.shearing_since.is_some() {
+            shear.shear_speed
+        } else {
+            0.0
+        };
+        let n = plate.normal;
+        plate.velocity = n * servo_speed(&shear, force.normal) + Vector::new(sideways, 0.0);
+    }
+}
+
+/// Sideways travel of a plate (m, along +x).
+fn sideways_travel(plate: &Plate) -> Real {
+    plate.point.x - plate.start.x
+}
+
+/// Records the shear force, the sideways travel and the normal force every step, and both
+/// plates' forces every `record_every` steps.
+pub fn record_shear(
+    clock: Res<Clock>,
+    mut recorder: ResMut<Recorder>,
+    mut history: Option<ResMut<LoadingHistory>>,
+    tops: Query<(&ShearPlate, &Plate, &PlateForce)>,
+    bases: Query<&PlateForce, With<ShearBase>>,
+) {
+    for (shear, plate, force) in &tops {
+        // The body pulls the top plate back (−x) while it is dragged along +x; the plate's tangent
+        // `n.perp()` is +x for a downward normal.
+        let shear_force = -force.tangential * plate.normal.perp().x;
+        let travel = sideways_travel(plate);
+        recorder.set_last(clock.step, travel, shear_force, force.normal);
+        let Some(history) = history.as_deref_mut() else {
+            continue;
+        };
+        if !clock.step.is_multiple_of(recorder.every) {
+            continue;
+        }
+        let (mut base_t, mut base_n) = (0.0, 0.0);
+        for b in &bases {
+            base_t += b.tangential;
+            base_n += b.normal;
+        }
+        history.rows.push(vec![
+            clock.step as Real,
+            clock.time,
+            travel,
+            plate.travel(),
+            shear_force,
+            force.normal,
+            base_t,
+            base_n,
+            Real::from(u8::from(shear.shearing_since.is_some())),
+        ]);
+    }
+}
+
+/// Spawns the plates of a shear test on a body whose nodes span `ymin..=ymax` (m), touching its
+/// outermost rows with zero overlap (contact radius `dx/2`).
+pub fn spawn_shear(
+    world: &mut World,
+    (ymin, ymax, dx): (Real, Real, Real),
+    (normal_force, shear_speed, servo_speed): (Real, Real, Real),
+) {
+    world.spawn((
+        Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0)),
+        PlateForce::default(),
+        ShearPlate {
+            normal_force,
+            shear_speed,
+            servo_speed,
+            shearing_since: None,
+        },
+        Name::new("top plate"),
+    ));
+    world.spawn((
+        Plate::new(Vector::new(0.0, ymin - 0.5 * dx), Vector::new(0.0, 1.0)),
+        PlateForce::default(),
+        ShearBase,
+        Name::new("bottom plate"),
+    ));
+    world.insert_resource(LoadingHistory::new("shear.csv", HISTORY_COLUMNS));
+}
+
+/// The shear test's figures for `summary.json`.
+pub fn summary(sim: &Sim) -> Vec<(&'static str, Real)> {
+    let world = &sim.world;
+    let Some(mut tops) = world.try_query::<(&ShearPlate, &Plate)>() else {
+        return Vec::new();
+    };
+    let Some((shear, plate)) = tops.iter(world).next() else {
+        return Vec::new();
+    };
+    let recorder = world.resource::<Recorder>();
+    let start = shear.shearing_since.map_or(Real::NAN, |s| s as Real);
+    vec![
+        ("normal_force_set", shear.normal_force),
+        ("shear_speed", shear.shear_speed),
+        ("peak_shear_force", recorder.peak_force),
+        ("peak_shear_travel", recorder.peak_displacement),
+        (
+            "peak_shear_over_normal",
+            recorder.peak_force / shear.normal_force,
+        ),
+        ("shear_travel", sideways_travel(plate)),
+        ("normal_travel", plate.travel()),
+        ("shearing_start_step", start),
+    ]
+}
