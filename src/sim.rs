@@ -89,6 +89,11 @@ pub fn step_schedule() -> Schedule {
             LoadingRecord
                 .in_set(Record)
                 .after(record::record_plate_force),
+        )
+        .configure_sets(
+            LoadingEnd
+                .in_set(EndOfTest)
+                .after(end_of_test::detect_end_of_test),
         );
     s
 }
@@ -100,6 +105,13 @@ pub fn step_schedule() -> Schedule {
 /// `.in_set(LoadingRecord).ambiguous_with(LoadingRecord)`.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct LoadingRecord;
+
+/// The end conditions of the loadings that have their own (an impact's separation, a shear
+/// test's force drop): in [`StepSystems::EndOfTest`], after the generic checks, which win on the
+/// same step. One loading is active per run, so add a check with
+/// `.in_set(LoadingEnd).ambiguous_with(LoadingEnd)`.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LoadingEnd;
 
 /// The engine's own systems: integration, forces, failure, contact, damping, recording, end.
 pub struct CorePlugin;

@@ -29,9 +29,8 @@ use super::history::LoadingHistory;
 use crate::components::{Bonds, ContactLaw, Material, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
-use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::sim::{LoadingEnd, LoadingRecord, Sim, SimPlugin, StepSystems};
 use crate::systems::contact::{apply_plate_contact, contact_energy};
-use crate::systems::end_of_test::detect_end_of_test;
 use crate::validation::{kinetic_energy, strain_energy};
 
 /// The loader of an impact: on the wall's entity, beside its [`Plate`] and [`PlateForce`].
@@ -100,8 +99,8 @@ impl SimPlugin for ImpactPlugin {
         );
         sim.add_systems(
             detect_separation
-                .in_set(StepSystems::EndOfTest)
-                .after(detect_end_of_test),
+                .in_set(LoadingEnd)
+                .ambiguous_with(LoadingEnd),
         );
     }
 }

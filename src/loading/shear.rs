@@ -13,7 +13,9 @@
 //! [`record_shear`] (in [`StepSystems::Record`]) makes the shear force on the top plate (the
 //! force resisting its sideways motion) the measured force, its sideways travel the displacement
 //! and its normal force the reaction (`force.csv`), and samples both plates' forces into
-//! `shear.csv`. The generic end conditions then read the shear force and the sideways travel.
+//! `shear.csv`. The generic plate-travel end then reads the sideways travel, and
+//! [`detect_shear_failure`] (in [`StepSystems::EndOfTest`]) applies the force-drop fraction to
+//! the shear force once shearing has started.
 
 use bevy_ecs::prelude::*;
 
@@ -21,8 +23,8 @@ use super::history::LoadingHistory;
 use super::plates::move_plates;
 use crate::components::{Plate, PlateForce};
 use crate::math::{Real, Vector};
-use crate::resources::{Clock, Recorder};
-use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
+use crate::sim::{LoadingEnd, LoadingRecord, Sim, SimPlugin, StepSystems};
 
 /// Relative normal-force error within which the confinement counts as reached and shearing starts.
 pub const CONFINED: Real = 0.01;
@@ -38,6 +40,10 @@ pub struct ShearPlate {
     pub servo_speed: Real,
     /// Step at which shearing started (`None` while confining).
     pub shearing_since: Option<u64>,
+    /// Bonds broken when shearing started.
+    pub broken_before_shearing: u64,
+    /// `stop.force_below_peak_fraction`, applied to the shear force during shearing.
+    pub force_drop: Option<Real>,
 }
 
 /// Marks the fixed bottom plate of a shear test.
@@ -67,6 +73,11 @@ impl SimPlugin for ShearPlugin {
             record_shear
                 .in_set(LoadingRecord)
                 .ambiguous_with(LoadingRecord),
+        );
+        sim.add_systems(
+            detect_shear_failure
+                .in_set(LoadingEnd)
+                .ambiguous_with(LoadingEnd),
         );
     }
 }
@@ -144,12 +155,36 @@ pub fn record_shear(
     }
 }
 
+/// Ends the test once, during shearing and with bonds broken since it started, the shear force
+/// has fallen below `force_drop` of its peak after the peak.
+pub fn detect_shear_failure(
+    clock: Res<Clock>,
+    stats: Res<FailureStats>,
+    recorder: Res<Recorder>,
+    mut status: ResMut<Status>,
+    plates: Query<&ShearPlate>,
+) {
+    for shear in &plates {
+        let (Some(frac), Some(_)) = (shear.force_drop, shear.shearing_since) else {
+            continue;
+        };
+        if status.ended.is_none()
+            && stats.broken_total > shear.broken_before_shearing
+            && clock.step > recorder.peak_step
+            && recorder.last_force < frac * recorder.peak_force
+        {
+            status.ended = Some(EndReason::ForceDrop);
+        }
+    }
+}
+
 /// Spawns the plates of a shear test on a body whose nodes span `ymin..=ymax` (m), touching its
 /// outermost rows with zero overlap (contact radius `dx/2`).
 pub fn spawn_shear(
     world: &mut World,
     (ymin, ymax, dx): (Real, Real, Real),
     (normal_force, shear_speed, servo_speed): (Real, Real, Real),
+    force_drop: Option<Real>,
 ) {
     world.spawn((
         Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0)),
@@ -159,6 +194,8 @@ pub fn spawn_shear(
             shear_speed,
             servo_speed,
             shearing_since: None,
+            broken_before_shearing: 0,
+            force_drop,
         },
         Name::new("top plate"),
     ));

@@ -191,6 +191,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             world,
             (ymin, ymax, d.spacing),
             (normal_force, shear_speed, servo_speed),
+            scene.stop.force_below_peak_fraction,
         ),
     }
 

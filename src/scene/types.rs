@@ -344,7 +344,7 @@ pub enum Loading {
         normal_force: f64,
         /// Sideways speed of the top plate (m/s).
         shear_speed: f64,
-        /// The servo's largest normal speed (m/s, default 0.5).
+        /// The servo's largest normal speed (m/s, default 1: the Brazilian test's plate speed).
         #[serde(default = "default_servo_speed")]
         servo_speed: f64,
     },
@@ -357,7 +357,7 @@ fn default_settle_transits() -> f64 {
 
 /// The shear test's default servo speed (m/s).
 fn default_servo_speed() -> f64 {
-    0.5
+    1.0
 }
 
 impl Loading {
@@ -382,10 +382,13 @@ impl Loading {
             Loading::Pulse { .. } => None,
         }
     }
-    /// Whether `stop.force_below_peak_fraction` applies. An impact's force drops to zero at every
-    /// rebound whether or not the particle broke, so it ends on separation instead.
+    /// Whether the generic `stop.force_below_peak_fraction` check applies. An impact's force drops
+    /// to zero at every rebound whether or not the particle broke, so it ends on separation
+    /// instead; a shear test applies the fraction itself, to the shear force once shearing has
+    /// started and bonds have broken since (its confinement may break a few at the contacts
+    /// while the shear force is still nil).
     pub fn ends_on_force_drop(&self) -> bool {
-        !matches!(self, Loading::Impact { .. })
+        !matches!(self, Loading::Impact { .. } | Loading::Shear { .. })
     }
 }
 
@@ -479,7 +482,8 @@ impl Default for TimeStepSpec {
 pub struct StopSpec {
     /// End once, after the peak and with at least one bond broken, the measured force (plate, grip
     /// or shear force) has fallen below this fraction of its peak (default 0.3). `None` disables
-    /// it. An impact ignores it (see [`Loading::ends_on_force_drop`]).
+    /// it. An impact ignores it; a shear test applies it from the start of shearing (see
+    /// [`Loading::ends_on_force_drop`]).
     #[serde(default = "default_force_drop")]
     pub force_below_peak_fraction: Option<f64>,
     /// End once the loading's displacement reaches this (m): the measured plate's travel (Brazilian),
