@@ -13,6 +13,7 @@
 //! | `fits.json`, `report.md`, `figures/*.{png,svg}` | the analyses ([`report`]) |
 //! | `.lock` | the lock a running study holds |
 
+pub mod breakage;
 pub mod damage;
 pub mod figures;
 pub mod report;

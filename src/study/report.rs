@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::StudyError;
+use super::breakage::{BreakageBracket, breakage_bracket};
 use super::damage::DamageField;
 use super::figures::{self, Chart, Series, Style, WeibullPanel};
 use super::runner::{
@@ -164,6 +165,8 @@ pub struct PointFit {
     pub sem_sigma_ratio: f64,
     /// Mean fragment count at the scene's threshold.
     pub mean_fragment_count: f64,
+    /// Its standard error.
+    pub sem_fragment_count: f64,
     /// Mean of the per-test mean fragment area / particle area.
     pub mean_fragment_area_ratio: f64,
     /// Its standard error.
@@ -255,6 +258,9 @@ pub struct Fits {
     pub points: Vec<PointFit>,
     /// Power laws of the strength against the first axis.
     pub size_effect: Vec<PowerLaw>,
+    /// The breakage threshold along the first axis (with `Analysis::BreakageThreshold`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub breakage: Option<BreakageBracket>,
 }
 
 /// What [`make_report`] wrote.
@@ -437,6 +443,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 std_sigma_ratio: stats::std_dev(&ratio),
                 sem_sigma_ratio: stats::sem(&ratio),
                 mean_fragment_count: stats::mean(&col(|r| r.fragment_count as f64)),
+                sem_fragment_count: stats::sem(&col(|r| r.fragment_count as f64)),
                 mean_fragment_area_ratio: stats::mean(&area),
                 sem_fragment_area_ratio: stats::sem(&area),
                 mean_defects_in_disk: stats::mean(&col(|r| r.defects_in_disk as f64)),
@@ -468,6 +475,11 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         bootstrap: study.bootstrap,
         points,
         size_effect,
+        breakage: study
+            .analyses
+            .contains(&Analysis::BreakageThreshold)
+            .then(|| breakage_bracket(m))
+            .flatten(),
     };
     (fits, pooled)
 }
@@ -646,6 +658,31 @@ fn draw_figures(
                 title: format!("Mean fragment size (T = {})", fits.damage_threshold),
                 x_label: x_name.clone(),
                 y_label: "mean fragment area / particle area".into(),
+                log_x,
+                log_y: false,
+                series: series
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, (label, points, err))| Series {
+                        label,
+                        points,
+                        err: Some(err),
+                        style: Style::MarkersAndLine,
+                        colour: k,
+                    })
+                    .collect(),
+            },
+        )?;
+    }
+    if has(Analysis::FragmentCount) && !study.sweep.is_empty() {
+        let series = series_of(m, fits, |f| (f.mean_fragment_count, f.sem_fragment_count));
+        chart(
+            "fragment_count",
+            "Mean number of fragments against the first axis (error bars: standard error of the mean)",
+            Chart {
+                title: format!("Mean fragment count (T = {})", fits.damage_threshold),
+                x_label: x_name.clone(),
+                y_label: "mean number of fragments".into(),
                 log_x,
                 log_y: false,
                 series: series
@@ -1039,6 +1076,35 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
                 l.points,
                 fmt_ci(&l.exponent_ci95_bootstrap),
                 l.r2
+            );
+        }
+        s.push('\n');
+    }
+    if let Some(b) = &fits.breakage {
+        let _ = writeln!(s, "## Breakage threshold\n");
+        let v = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x}"));
+        let _ = writeln!(
+            s,
+            "A test counts as broken with two fragments or more (T = {}). No sample broke up to {} = {}; every sample broke from {}; \
+             the threshold of the defective particles lies between these. Defect-free reference disk: none broken up to {}, broken from {}.\n",
+            fits.damage_threshold,
+            b.axis,
+            v(b.none_broken_up_to),
+            v(b.all_broken_from),
+            v(b.reference_bracket[0]),
+            v(b.reference_bracket[1])
+        );
+        let _ = writeln!(s, "| {} | tests | broken | reference broken |", b.axis);
+        let _ = writeln!(s, "|---|---|---|---|");
+        for r in &b.by_value {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} |",
+                r.value,
+                r.tests,
+                r.broken,
+                r.reference_broken
+                    .map_or("–", |x| if x { "yes" } else { "no" })
             );
         }
         s.push('\n');

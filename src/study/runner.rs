@@ -22,7 +22,7 @@ use super::table::{self, Appender, REFERENCES_CSV, StudyLock, TESTS_CSV, TestRow
 use crate::components::{Defect, Lattice};
 use crate::discretize::segments_cross;
 use crate::resources::EndReason;
-use crate::scene::{Body, Loading};
+use crate::scene::Body;
 use crate::sim::Sim;
 
 /// The copy of the study a folder was made by.
@@ -413,10 +413,7 @@ pub fn run_test(
         } => nodes_per_diameter,
         _ => 0,
     };
-    let plate_speed = match scene.loading {
-        Loading::Brazilian { plate_speed } => plate_speed,
-        _ => f64::NAN,
-    };
+    let plate_speed = scene.loading.speed().unwrap_or(f64::NAN);
     let d_over_d0 = match scene.defects {
         crate::scene::Defects::Random { d_over_d0, .. } => Some(d_over_d0),
         _ => None,

@@ -81,6 +81,8 @@ pub enum Axis {
     DefectModulus(Vec<Normal>),
     /// Global damping ratio.
     DampingRatio(Vec<f64>),
+    /// Impact speed (m/s) of an impact test; the base must have an `Impact` loading.
+    ImpactSpeed(Vec<f64>),
 }
 
 /// One value of one axis.
@@ -100,6 +102,8 @@ pub enum AxisValue {
     DefectModulus(Normal),
     /// Damping ratio.
     DampingRatio(f64),
+    /// Impact speed (m/s).
+    ImpactSpeed(f64),
 }
 
 impl Axis {
@@ -113,6 +117,7 @@ impl Axis {
             Axis::DefectLength(_) => "defect length / D0",
             Axis::DefectModulus(_) => "defect modulus ratio",
             Axis::DampingRatio(_) => "damping ratio",
+            Axis::ImpactSpeed(_) => "impact speed (m/s)",
         }
     }
     /// Its values.
@@ -127,6 +132,7 @@ impl Axis {
             Axis::DefectLength(v) => v.iter().map(|&x| AxisValue::DefectLength(x)).collect(),
             Axis::DefectModulus(v) => v.iter().map(|&x| AxisValue::DefectModulus(x)).collect(),
             Axis::DampingRatio(v) => v.iter().map(|&x| AxisValue::DampingRatio(x)).collect(),
+            Axis::ImpactSpeed(v) => v.iter().map(|&x| AxisValue::ImpactSpeed(x)).collect(),
         }
     }
     fn len(&self) -> usize {
@@ -141,7 +147,8 @@ impl AxisValue {
             AxisValue::DOverD0(x)
             | AxisValue::PlateSpeed(x)
             | AxisValue::DefectCount(x)
-            | AxisValue::DampingRatio(x) => x,
+            | AxisValue::DampingRatio(x)
+            | AxisValue::ImpactSpeed(x) => x,
             AxisValue::NodesPerDiameter(n) => f64::from(n),
             AxisValue::DefectLength(n) | AxisValue::DefectModulus(n) => n.mean,
         }
@@ -156,6 +163,7 @@ impl AxisValue {
             AxisValue::DefectLength(n) => format!("length=N({},{})", n.mean, n.std),
             AxisValue::DefectModulus(n) => format!("modulus=N({},{})", n.mean, n.std),
             AxisValue::DampingRatio(x) => format!("damping={x}"),
+            AxisValue::ImpactSpeed(x) => format!("v={x}"),
         }
     }
     /// Sets this value in `scene`.
@@ -176,6 +184,10 @@ impl AxisValue {
                 _ => return Err("needs a base scene with a `Brazilian` loading".into()),
             },
             AxisValue::DampingRatio(r) => scene.damping.ratio = r,
+            AxisValue::ImpactSpeed(v) => match &mut scene.loading {
+                Loading::Impact { speed, .. } => *speed = v,
+                _ => return Err("needs a base scene with an `Impact` loading".into()),
+            },
         }
         Ok(())
     }
@@ -251,6 +263,11 @@ pub enum Analysis {
     FragmentDistribution,
     /// Defects that the cracks crossed, per point.
     DefectsCracked,
+    /// Mean fragment count against the first axis (opt-in: not in [`Analysis::all`]).
+    FragmentCount,
+    /// The first-axis values bracketing the breakage threshold: the largest at which no sample
+    /// broke (one fragment each) and the smallest at which every sample broke (opt-in).
+    BreakageThreshold,
 }
 
 impl Analysis {

@@ -31,7 +31,8 @@ pub struct TestRow {
     pub d_over_d0: Option<f64>,
     /// Grid resolution.
     pub nodes_per_diameter: u32,
-    /// Plate speed (m/s).
+    /// The loading's speed (m/s): the plate speed of a Brazilian test, the impact speed of an
+    /// impact (`Loading::speed`); the column keeps its first name so older folders still read.
     pub plate_speed: f64,
     /// Sample index (0 for references).
     pub sample: u32,
