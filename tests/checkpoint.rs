@@ -342,3 +342,23 @@ fn the_cli_refuses_bad_checkpoints_with_exit_status_2() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("scene.ron"), "{err}");
 }
+
+#[test]
+fn impact_and_shear_runs_refuse_checkpoints_with_exit_status_2() {
+    for scene in ["impact.ron", "shear.ron"] {
+        let out = common::temp_dir(&format!("no-checkpoint-{scene}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_perigrain"))
+            .args([
+                "run",
+                &format!("{}/scenes/{scene}", env!("CARGO_MANIFEST_DIR")),
+            ])
+            .args(["--checkpoint-every", "100", "--quiet", "--out"])
+            .arg(out.join("run"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{scene}: {err}");
+        assert!(err.contains("cannot be checkpointed"), "{scene}: {err}");
+        assert!(!out.join("run").exists(), "{scene}: output folder created");
+    }
+}

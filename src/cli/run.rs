@@ -8,8 +8,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::checkpoint;
 use crate::components::Lattice;
+use crate::loading::history::LoadingHistory;
 use crate::output::{self, Summary};
 use crate::resources::Recorder;
+use crate::scene::SceneError;
 use crate::sim::Sim;
 
 /// Arguments of `perigrain run`.
@@ -57,6 +59,23 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&scene.name));
+    if args.checkpoint_every.is_some()
+        && matches!(
+            scene.loading,
+            crate::scene::Loading::Impact { .. } | crate::scene::Loading::Shear { .. }
+        )
+    {
+        // Their loaders keep state from step to step (the impact's energy ledger and
+        // end-of-test window, the shear servo) that checkpoint::state does not save yet.
+        return Err(SceneError::Invalid {
+            path: args.scene.clone().unwrap_or_default(),
+            field: "loading".into(),
+            message: "checkpoints (--checkpoint-every) are available for the Brazilian, Tension \
+                      and Pulse loadings; Impact and Shear runs cannot be checkpointed yet"
+                .into(),
+        }
+        .into());
+    }
     let sim = Sim::from_scene(&scene)?;
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
@@ -224,6 +243,9 @@ fn print_results(
         summary.mean_fragment_area_ratio
     );
     println!("broken bonds      {}", r.broken_bonds);
+    for (name, value) in &summary.loading_results {
+        println!("{name:<26} {value:.6e}");
+    }
     if let (Some(step), Some(at)) = (summary.first_break_step, summary.first_break_over_radius) {
         println!(
             "first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})",
@@ -257,6 +279,9 @@ pub fn write_outputs(
     let rec = sim.world.resource::<Recorder>();
     output::write_force_csv(&out.join("force.csv"), &rec.samples)
         .with_context(|| ctx("force.csv"))?;
+    if let Some(h) = sim.world.get_resource::<LoadingHistory>() {
+        output::write_history_csv(&out.join(h.file), h).with_context(|| ctx(h.file))?;
+    }
     let (nodes, _) = sim.body();
     output::write_nodes_csv(&out.join("nodes.csv"), nodes, r).with_context(|| ctx("nodes.csv"))?;
     let lattice = lattice(sim);
