@@ -138,6 +138,39 @@ fn bench_whole_test(c: &mut Criterion) {
     g.finish();
 }
 
+/// A small study (`benches/scenes/study_small.ron`: 3 sizes × 2 particles + the reference, 64
+/// nodes per diameter): the whole study as a user runs it, with its tests spread over the cores
+/// one thread each (`jobs = threads`, the default) or run one after the other with all threads
+/// inside each test.
+fn bench_small_study(c: &mut Criterion) {
+    use perigrain::study::{self, RunOptions, Study};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/study_small.ron");
+    let plan = Study::load(&path).unwrap().plan().unwrap();
+    let dir = std::env::temp_dir().join(format!("perigrain-bench-study-{}", std::process::id()));
+    let cores = thread_counts().into_iter().max().unwrap_or(1);
+    let mut g = c.benchmark_group("study/small");
+    g.sample_size(10)
+        .measurement_time(std::time::Duration::from_secs(20));
+    g.throughput(Throughput::Elements(plan.tests().len() as u64));
+    for (name, jobs) in [("tests_in_parallel", cores), ("threads_in_each_test", 1)] {
+        g.bench_function(format!("{name}_{cores}_threads"), |b| {
+            b.iter(|| {
+                let _ = std::fs::remove_dir_all(&dir);
+                let opts = RunOptions {
+                    threads: cores,
+                    jobs,
+                    quiet: true,
+                    ..RunOptions::default()
+                };
+                study::run_study(&plan, &dir, &opts).unwrap()
+            })
+        });
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(5));
@@ -146,6 +179,6 @@ criterion_group! {
 criterion_group! {
     name = whole;
     config = Criterion::default();
-    targets = bench_whole_test
+    targets = bench_whole_test, bench_small_study
 }
 criterion_main!(benches, whole);
