@@ -151,3 +151,25 @@ fn an_approach_slower_than_the_plate_speed_is_refused() {
     assert!(e.contains("approach.Fast.speed"), "{e}");
     assert!(e.contains("at least the plate speed"), "{e}");
 }
+
+#[test]
+fn scenes_that_cannot_be_quasi_static_are_warned_about() {
+    let warnings = |s: &Scene| perigrain::scene::warnings(s, Sim::from_scene(s).unwrap().derived());
+    let fast = |speed: f64| Approach::Fast {
+        speed,
+        ramp: 5.0,
+        slow_at_load: 0.5,
+    };
+    let small = ok_scene("small_defective.ron");
+    // The 48-node disk: an 8 m/s approach peaks 6% high (its slow-down covers about a third of
+    // the estimated travel), 4 m/s does not (measured, above).
+    let w = warnings(&with_approach(small.clone(), 1.0, fast(8.0)));
+    assert!(w.len() == 1 && w[0].contains("slow-down"), "{w:?}");
+    assert!(warnings(&with_approach(small.clone(), 1.0, fast(4.0))).is_empty());
+    // 200 m/s closes the plates in a few transit times.
+    let w = warnings(&with_approach(small, 200.0, Approach::Constant));
+    assert!(w.len() == 1 && w[0].contains("quasi-static"), "{w:?}");
+    // The shipped default has nothing to warn about.
+    let default = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).unwrap();
+    assert!(warnings(&default).is_empty());
+}

@@ -63,11 +63,6 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
             t / d.dt,
             t / d.transit_time
         );
-        if t / d.transit_time < 10.0 {
-            println!(
-                "warning: the loading time is under 10 wave transit times; the test is unlikely to be quasi-static"
-            );
-        }
     }
     println!(
         "damping gamma    {:.6e} 1/s ({} of critical at omega0 = pi c/D)",
@@ -78,5 +73,8 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         d.contact_stiffness, scene.contact.friction, scene.contact.viscosity
     );
     println!("step cap         {}", scene.stop.max_steps);
+    for w in crate::scene::warnings(&scene, d) {
+        println!("warning: {w}");
+    }
     Ok(0)
 }

@@ -77,6 +77,9 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
         .into());
     }
     let sim = Sim::from_scene(&scene)?;
+    for w in crate::scene::warnings(&scene, sim.derived()) {
+        eprintln!("warning: {w}");
+    }
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
     let stale = out.join(checkpoint::CHECKPOINT_FILE);

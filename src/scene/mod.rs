@@ -8,6 +8,7 @@ mod load;
 mod spawn;
 mod types;
 mod validate;
+mod warnings;
 
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
 pub use error::SceneError;
@@ -15,3 +16,4 @@ pub use footprint::Footprint;
 pub use load::{from_bytes, from_str, load};
 pub use spawn::spawn;
 pub use types::*;
+pub use warnings::warnings;
