@@ -5,6 +5,12 @@
 //! and a `Step` schedule whose systems run in the explicit order of [`sim::StepSystems`].
 //! See `docs/ARCHITECTURE.md` for the map.
 
+#![allow(
+    clippy::result_large_err,
+    reason = "SceneError carries RON's spanned error and the file path; it is returned once per \
+              scene, never in a hot loop, so boxing it would buy nothing"
+)]
+
 pub mod analysis;
 pub mod checkpoint;
 pub mod cli;

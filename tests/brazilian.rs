@@ -49,7 +49,7 @@ fn elastic_curve(scene: &Scene) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     while sim.world.resource::<FailureStats>().broken_total == 0 && sim.ended().is_none() {
         sim.step();
-        if sim.clock().step % 10 == 0 {
+        if sim.clock().step.is_multiple_of(10) {
             let r = sim.world.resource::<Recorder>();
             let s = *r.samples.last().unwrap();
             let (nodes, _) = sim.body();

@@ -28,20 +28,19 @@ pub fn detect_end_of_test(
         ));
         return;
     }
-    if let Some(frac) = end.force_below_peak_fraction {
-        if stats.broken_total > 0
-            && clock.step > recorder.peak_step
-            && recorder.last_force < frac * recorder.peak_force
-        {
-            status.ended = Some(EndReason::ForceDrop);
-            return;
-        }
+    if let Some(frac) = end.force_below_peak_fraction
+        && stats.broken_total > 0
+        && clock.step > recorder.peak_step
+        && recorder.last_force < frac * recorder.peak_force
+    {
+        status.ended = Some(EndReason::ForceDrop);
+        return;
     }
-    if let Some(max) = end.max_plate_travel {
-        if recorder.last_displacement >= max {
-            status.ended = Some(EndReason::PlateTravel);
-            return;
-        }
+    if let Some(max) = end.max_plate_travel
+        && recorder.last_displacement >= max
+    {
+        status.ended = Some(EndReason::PlateTravel);
+        return;
     }
     if clock.step >= end.max_steps {
         status.ended = Some(EndReason::MaxSteps);
@@ -70,6 +69,10 @@ pub fn detect_blow_up(
         let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus
             / material.density;
         // `!(v² < limit²)` is also true for NaN. A parallel scan, then the first culprit in order.
+        #[allow(
+            clippy::neg_cmp_op_on_partial_ord,
+            reason = "the negation is what catches NaN"
+        )]
         let runaway = |v: &Vector| !(v.length_squared() < limit2);
         if !nodes.vel.par_iter().with_min_len(4096).any(runaway) {
             continue;

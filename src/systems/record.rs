@@ -29,7 +29,7 @@ pub fn record_plate_force(
         recorder.peak_displacement = travel;
         recorder.peak_step = clock.step;
     }
-    if clock.step % recorder.every == 0 {
+    if clock.step.is_multiple_of(recorder.every) {
         recorder.samples.push(ForceSample {
             step: clock.step,
             time: clock.time,

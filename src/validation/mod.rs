@@ -213,8 +213,11 @@ pub struct Report {
     pub cases: Vec<CaseReport>,
 }
 
+/// What runs one case.
+pub type CaseFn = fn(Mode, &mut strength::Runs) -> CaseReport;
+
 /// The cases, in order: number, key, and the function that runs it.
-pub const CASES: [(u32, &str, fn(Mode, &mut strength::Runs) -> CaseReport); 9] = [
+pub const CASES: [(u32, &str, CaseFn); 9] = [
     (1, "youngs_modulus", |m, _| elastic::youngs_modulus(m)),
     (2, "poisson_ratio", |m, _| elastic::poisson_ratio(m)),
     (3, "elastic_brazilian", |m, _| brazilian::elastic_disk(m)),
