@@ -270,10 +270,10 @@ pub struct DefectSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Loading {
-    /// Diametral compression between two rigid horizontal plates: the bottom one fixed, the top
-    /// one moving down at `plate_speed`.
+    /// Diametral compression between two rigid horizontal plates closing at `plate_speed`, each
+    /// moving at half of it (the disk's centre of mass stays at rest).
     Brazilian {
-        /// Speed of the top plate (m/s) while the particle fractures: from the first broken bond to
+        /// Closing speed of the plates (m/s) while the particle fractures: from the first broken bond to
         /// the end of the test.
         plate_speed: f64,
         /// How the plate gets there (default [`Approach::Constant`]: at `plate_speed` throughout).
@@ -503,8 +503,9 @@ impl Default for ContactSpec {
 #[serde(deny_unknown_fields)]
 pub struct DampingSpec {
     /// Fraction of critical damping for `ω0` (default 0.02; 0 turns damping off). Light on
-    /// purpose: mass-proportional damping pushes back on the moving half of a loaded body with
-    /// about `γ·M·v/2`, a quarter of the Brazilian peak force at ratio 0.5 (README).
+    /// purpose: mass-proportional damping resists every motion, crack opening included, and on a
+    /// body that translates (a loading with one plate fixed) it pushes back with about
+    /// `γ·M·v/2`, a quarter of the Brazilian peak force at ratio 0.5 (README).
     #[serde(default = "default_damping_ratio")]
     pub ratio: f64,
 }
