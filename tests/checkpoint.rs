@@ -31,8 +31,22 @@ fn fingerprint(sim: &Sim) -> (u64, Vec<ForceSampleBits>, String, Option<EndReaso
         })
         .collect();
     let stats = sim.world.resource::<FailureStats>();
+    // The loading's own figures (the impact's energy budget, the shear forces) and history rows.
+    let loading: Vec<(&str, u64)> = perigrain::loading::summary(sim)
+        .into_iter()
+        .map(|(k, v)| (k, v.to_bits()))
+        .collect();
+    let history = sim
+        .world
+        .get_resource::<perigrain::loading::history::LoadingHistory>()
+        .map(|h| {
+            h.rows
+                .iter()
+                .flatten()
+                .fold(0u64, |a, v| a.rotate_left(7) ^ v.to_bits())
+        });
     let other = format!(
-        "peak {:x} at {} ({:x}), stats {stats:?}, clock {:?}",
+        "peak {:x} at {} ({:x}), stats {stats:?}, clock {:?}, loading {loading:?}, history {history:?}",
         rec.peak_force.to_bits(),
         rec.peak_step,
         rec.peak_displacement.to_bits(),
@@ -71,7 +85,16 @@ fn resumed_runs_match_the_straight_run<const N: usize>(scene: &Scene, stops: [u6
         sim.run();
         fingerprint(&sim)
     });
-    assert!(straight.1.len() > 100 && straight.3 == Some(EndReason::ForceDrop));
+    assert!(
+        straight.1.len() > 20
+            && matches!(
+                straight.3,
+                Some(EndReason::ForceDrop | EndReason::Separated | EndReason::PlateTravel)
+            ),
+        "{:?} after {} samples",
+        straight.3,
+        straight.1.len()
+    );
     // Before any bond broke, and in the middle of the fracture (bonds broken, before the peak).
     for stop_at in stops {
         let (bytes, hash_at_stop) = common::with_threads(1, || {
@@ -150,8 +173,9 @@ fn foreign_and_damaged_checkpoints_are_refused_and_leave_the_world_alone() {
     refuse(b"Scene(version: 1)", &scene, "not a perigrain checkpoint");
     refuse(b"", &scene, "not a perigrain checkpoint");
     let mut newer = good.clone();
-    newer[8..12].copy_from_slice(&2u32.to_le_bytes());
-    refuse(&newer, &scene, "format 2");
+    let next = checkpoint::FORMAT_VERSION + 1;
+    newer[8..12].copy_from_slice(&next.to_le_bytes());
+    refuse(&newer, &scene, &format!("format {next}"));
     let mut other = scene.clone();
     other.seed += 1;
     refuse(&good, &other, "another scene");
@@ -344,21 +368,15 @@ fn the_cli_refuses_bad_checkpoints_with_exit_status_2() {
 }
 
 #[test]
-fn impact_and_shear_runs_refuse_checkpoints_with_exit_status_2() {
-    for scene in ["impact.ron", "shear.ron"] {
-        let out = common::temp_dir(&format!("no-checkpoint-{scene}"));
-        let o = Command::new(env!("CARGO_BIN_EXE_perigrain"))
-            .args([
-                "run",
-                &format!("{}/scenes/{scene}", env!("CARGO_MANIFEST_DIR")),
-            ])
-            .args(["--checkpoint-every", "100", "--quiet", "--out"])
-            .arg(out.join("run"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{scene}: {err}");
-        assert!(err.contains("cannot be checkpointed"), "{scene}: {err}");
-        assert!(!out.join("run").exists(), "{scene}: output folder created");
+fn impact_and_shear_runs_resume_with_the_bits_of_a_straight_run() {
+    // The impact's energy ledger, end-of-test window and history and the shear servo's phase are
+    // loader state that lives from step to step: the impact at 20 m/s breaks its first bonds at
+    // step 18 and peaks at step 180 (stops during the contact, while the debris flies, and late),
+    // the shear test confines, then shears (a stop in each phase).
+    let mut impact = common::ok_scene("impact_small.ron");
+    if let perigrain::scene::Loading::Impact { speed, .. } = &mut impact.loading {
+        *speed = 20.0;
     }
+    resumed_runs_match_the_straight_run(&impact, [100, 400, 1_200]);
+    resumed_runs_match_the_straight_run(&common::ok_scene("shear_small.ron"), [200, 1_500]);
 }

@@ -11,7 +11,11 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::components::{Bonds, Nodes, Plate, PlateForce};
+use crate::loading::energy_ledger::{EnergyLedger, LedgerState};
+use crate::loading::history::LoadingHistory;
+use crate::loading::impact::ImpactWall;
 use crate::loading::plates::SpeedProgram;
+use crate::loading::shear::ShearPlate;
 use crate::loading::tension::GripForce;
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder, Status};
@@ -51,6 +55,96 @@ pub struct WorldState {
     recorder: Recorder,
     /// `[right, left, travel]` of a tension test's [`GripForce`].
     grip_force: Option<[Real; 3]>,
+    /// What the impact and shear loaders carry from step to step.
+    loaders: LoaderState,
+}
+
+/// The step-to-step state of the impact and shear loaders, in entity order.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct LoaderState {
+    /// Per [`ImpactWall`]: touched, window start, bonds broken before the window, contact in it.
+    walls: Vec<(bool, u64, u64, bool)>,
+    /// Per [`ShearPlate`]: the step shearing started, the bonds broken before it.
+    shear: Vec<(Option<u64>, u64)>,
+    /// The impact's [`EnergyLedger`].
+    ledger: Option<LedgerState>,
+    /// The loading's [`LoadingHistory`] rows.
+    history: Option<Vec<Vec<Real>>>,
+}
+
+fn capture_loaders(world: &mut World) -> LoaderState {
+    let mut walls: Vec<_> = world
+        .query::<(Entity, &ImpactWall)>()
+        .iter(world)
+        .map(|(e, w)| {
+            (
+                e,
+                (
+                    w.touched,
+                    w.window_start,
+                    w.broken_at_window_start,
+                    w.contact_in_window,
+                ),
+            )
+        })
+        .collect();
+    walls.sort_by_key(|(e, _)| *e);
+    let mut shear: Vec<_> = world
+        .query::<(Entity, &ShearPlate)>()
+        .iter(world)
+        .map(|(e, p)| (e, (p.shearing_since, p.broken_before_shearing)))
+        .collect();
+    shear.sort_by_key(|(e, _)| *e);
+    LoaderState {
+        walls: walls.into_iter().map(|(_, w)| w).collect(),
+        shear: shear.into_iter().map(|(_, p)| p).collect(),
+        ledger: world.get_resource::<EnergyLedger>().map(EnergyLedger::save),
+        history: world
+            .get_resource::<LoadingHistory>()
+            .map(|h| h.rows.clone()),
+    }
+}
+
+fn restore_loaders(world: &mut World, s: LoaderState) -> Result<(), String> {
+    let walls = world.query::<&ImpactWall>().iter(world).count();
+    let shear = world.query::<&ShearPlate>().iter(world).count();
+    if walls != s.walls.len() || shear != s.shear.len() {
+        return Err(format!(
+            "{} impact walls and {} shear plates saved, the scene makes {walls} and {shear}",
+            s.walls.len(),
+            s.shear.len(),
+        ));
+    }
+    if s.ledger.is_some() != world.contains_resource::<EnergyLedger>()
+        || s.history.is_some() != world.contains_resource::<LoadingHistory>()
+    {
+        return Err("the loader's ledger or history does not match the scene's loading".into());
+    }
+    // The only step that can still fail checks before it writes.
+    if let Some(saved) = s.ledger {
+        world.resource_mut::<EnergyLedger>().restore(saved)?;
+    }
+    if let Some(rows) = s.history {
+        world.resource_mut::<LoadingHistory>().rows = rows;
+    }
+    let mut q = world.query::<(Entity, &mut ImpactWall)>();
+    let mut walls: Vec<_> = q.iter_mut(world).collect();
+    walls.sort_by_key(|(e, _)| *e);
+    for ((_, w), saved) in walls.iter_mut().zip(s.walls) {
+        (
+            w.touched,
+            w.window_start,
+            w.broken_at_window_start,
+            w.contact_in_window,
+        ) = saved;
+    }
+    let mut q = world.query::<(Entity, &mut ShearPlate)>();
+    let mut shear: Vec<_> = q.iter_mut(world).collect();
+    shear.sort_by_key(|(e, _)| *e);
+    for ((_, p), saved) in shear.iter_mut().zip(s.shear) {
+        (p.shearing_since, p.broken_before_shearing) = saved;
+    }
+    Ok(())
 }
 
 impl WorldState {
@@ -106,6 +200,7 @@ pub fn capture(world: &mut World) -> WorldState {
         grip_force: world
             .get_resource::<GripForce>()
             .map(|g| [g.right, g.left, g.travel]),
+        loaders: capture_loaders(world),
     }
 }
 
@@ -158,6 +253,11 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
             }
         }
     }
+    drop(bodies);
+    restore_loaders(world, state.loaders)?;
+    let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds)>();
+    let mut bodies: Vec<_> = q.iter_mut(world).collect();
+    bodies.sort_by_key(|(e, _, _)| *e);
     for ((_, n, b), s) in bodies.iter_mut().zip(state.bodies) {
         n.pos = s.pos;
         n.vel = s.vel;

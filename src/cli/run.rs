@@ -11,7 +11,6 @@ use crate::components::Lattice;
 use crate::loading::history::LoadingHistory;
 use crate::output::{self, Summary};
 use crate::resources::Recorder;
-use crate::scene::SceneError;
 use crate::sim::Sim;
 
 /// Arguments of `perigrain run`.
@@ -59,23 +58,6 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&scene.name));
-    if args.checkpoint_every.is_some()
-        && matches!(
-            scene.loading,
-            crate::scene::Loading::Impact { .. } | crate::scene::Loading::Shear { .. }
-        )
-    {
-        // Their loaders keep state from step to step (the impact's energy ledger and
-        // end-of-test window, the shear servo) that checkpoint::state does not save yet.
-        return Err(SceneError::Invalid {
-            path: args.scene.clone().unwrap_or_default(),
-            field: "loading".into(),
-            message: "checkpoints (--checkpoint-every) are available for the Brazilian, Tension \
-                      and Pulse loadings; Impact and Shear runs cannot be checkpointed yet"
-                .into(),
-        }
-        .into());
-    }
     let sim = Sim::from_scene(&scene)?;
     for w in crate::scene::warnings(&scene, sim.derived()) {
         eprintln!("warning: {w}");

@@ -41,7 +41,69 @@ pub struct EnergyLedger {
     chunks: Vec<PlateForce>,
 }
 
+/// What a checkpoint keeps of an [`EnergyLedger`]: its totals and the last step's forces and
+/// positions it integrates from (plates by entity bits; a world rebuilt from the same scene spawns
+/// the same entities).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct LedgerState {
+    totals: [Real; 3],
+    prev_pos: Vec<Vector>,
+    prev_damping: Vec<Vector>,
+    prev_contact: Vec<(u64, Vec<Vector>, Vec<Vector>)>,
+}
+
 impl EnergyLedger {
+    /// The state a checkpoint saves.
+    pub fn save(&self) -> LedgerState {
+        LedgerState {
+            totals: [
+                self.contact_normal_work,
+                self.friction_dissipated,
+                self.damping_dissipated,
+            ],
+            prev_pos: self.prev_pos.clone(),
+            prev_damping: self.prev_damping.clone(),
+            prev_contact: self
+                .prev_contact
+                .iter()
+                .map(|(e, n, t)| (e.to_bits(), n.clone(), t.clone()))
+                .collect(),
+        }
+    }
+
+    /// Restores a saved state.
+    ///
+    /// # Errors
+    /// If the saved arrays do not fit this ledger's body or a plate entity is not valid.
+    pub fn restore(&mut self, s: LedgerState) -> Result<(), String> {
+        let n = self.prev_pos.len();
+        if s.prev_pos.len() != n
+            || s.prev_damping.len() != n
+            || s.prev_contact
+                .iter()
+                .any(|c| c.1.len() != n || c.2.len() != n)
+        {
+            return Err(format!(
+                "energy ledger saved for another body size (not {n} nodes)"
+            ));
+        }
+        let mut contact = Vec::with_capacity(s.prev_contact.len());
+        for (bits, normal, tangential) in s.prev_contact {
+            let e = Entity::try_from_bits(bits)
+                .ok_or_else(|| format!("energy ledger names no valid entity ({bits:#x})"))?;
+            contact.push((e, normal, tangential));
+        }
+        [
+            self.contact_normal_work,
+            self.friction_dissipated,
+            self.damping_dissipated,
+        ] = s.totals;
+        self.prev_pos = s.prev_pos;
+        self.prev_damping = s.prev_damping;
+        self.prev_contact = contact;
+        Ok(())
+    }
+
     /// A ledger for `body` starting at `pos` with no force (the engine's forces start at zero).
     pub fn new(body: Entity, pos: &[Vector]) -> Self {
         Self {
