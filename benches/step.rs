@@ -1,6 +1,8 @@
-//! Kernels and one whole step of the reference problem (the default scene: a disk of 256 nodes
-//! per diameter, 51 433 nodes, 712 520 bonds), on 1 thread and on all threads. Throughput is in
-//! bond updates per second (each bond counted once per step).
+//! The benchmark suite, on 1 thread and on all threads: the force kernels and one whole step of
+//! the reference problem (the default scene: a disk of 256 nodes per diameter, 51 433 nodes,
+//! 712 520 bonds) with the memory per bond; one whole test at 128 and at 256 nodes per diameter;
+//! a small study (tests in parallel against threads in each test). Throughput is in bond updates
+//! per second (each bond counted once per step), or tests per second for the study.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use perigrain::components::Precision;
@@ -138,6 +140,41 @@ fn bench_whole_test(c: &mut Criterion) {
     g.finish();
 }
 
+/// One whole reference test at 256 nodes per diameter: the built-in default scene (the defective
+/// disk of `scenes/brazilian.ron`, fast approach then 0.5 m/s, about 19 000 steps), as
+/// `cargo run --release` runs it. About 20 s an iteration on 2 threads: 10 samples each.
+fn bench_whole_reference_test(c: &mut Criterion) {
+    let scene = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("built-in scene");
+    let probe = {
+        let mut sim = Sim::from_scene(&scene).unwrap();
+        sim.run();
+        (sim.clock().step, sim.body().1.bond_count() as u64)
+    };
+    eprintln!(
+        "whole test at 256 nodes/D: {} steps, {} bonds",
+        probe.0, probe.1
+    );
+    let mut g = c.benchmark_group("whole_test/256");
+    g.sample_size(10)
+        .measurement_time(std::time::Duration::from_secs(60));
+    g.throughput(Throughput::Elements(probe.0 * probe.1));
+    for n in thread_counts() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap();
+        g.bench_function(format!("{n}_threads"), |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    let mut sim = Sim::from_scene(&scene).unwrap();
+                    sim.run()
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
 /// A small study (`benches/scenes/study_small.ron`: 3 sizes × 2 particles + the reference, 64
 /// nodes per diameter): the whole study as a user runs it, with its tests spread over the cores
 /// one thread each (`jobs = threads`, the default) or run one after the other with all threads
@@ -179,6 +216,6 @@ criterion_group! {
 criterion_group! {
     name = whole;
     config = Criterion::default();
-    targets = bench_whole_test, bench_small_study
+    targets = bench_whole_test, bench_whole_reference_test, bench_small_study
 }
 criterion_main!(benches, whole);

@@ -2,7 +2,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::components::{Lattice, Measured, Plate, PlateForce};
+use crate::components::{Measured, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder};
 use crate::scene::Approach;
@@ -90,15 +90,6 @@ pub fn move_plates(clock: Res<Clock>, mut plates: Query<&mut Plate>) {
         let v = plate.velocity;
         plate.point += v * clock.dt;
     }
-}
-
-/// Spawns the two plates of a Brazilian test on a body meshed by `lattice` (contact radius
-/// `dx/2` at every node): each touches the outermost node row with zero overlap.
-pub fn spawn_brazilian(world: &mut World, lattice: &Lattice, speed: PlateSpeed) {
-    let dx = lattice.spacing;
-    let ymax = f64::from(lattice.cell.iter().map(|c| c[1]).max().unwrap_or(0)) * dx;
-    let ymin = f64::from(lattice.cell.iter().map(|c| c[1]).min().unwrap_or(0)) * dx;
-    spawn_plates_at(world, ymin - 0.5 * dx, ymax + 0.5 * dx, speed);
 }
 
 /// How the plates of a Brazilian test move: the scene's `plate_speed` and `approach`, and the
