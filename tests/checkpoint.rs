@@ -71,6 +71,7 @@ fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
             speed: 4.0,
             ramp: 5.0,
             slow_at_load: 0.5,
+            on_first_break: true,
         },
     };
     // Measured: the first bond breaks at step 445 (the slow-down starts there and lasts about 250

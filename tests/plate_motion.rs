@@ -72,6 +72,7 @@ fn fast_approach_follows_its_program() {
             speed: 8.0,
             ramp: 5.0,
             slow_at_load: 0.5,
+            on_first_break: true,
         },
     );
     let mut sim = Sim::from_scene(&scene).unwrap();
@@ -125,6 +126,7 @@ fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
             speed: 4.0,
             ramp: 5.0,
             slow_at_load: 0.5,
+            on_first_break: true,
         },
     ));
     let change = (fast - slow).abs() / slow;
@@ -145,6 +147,7 @@ fn an_approach_slower_than_the_plate_speed_is_refused() {
             speed: 1.0,
             ramp: 5.0,
             slow_at_load: 0.5,
+            on_first_break: true,
         },
     );
     let e = scene.validate().unwrap_err().to_string();
@@ -159,6 +162,7 @@ fn scenes_that_cannot_be_quasi_static_are_warned_about() {
         speed,
         ramp: 5.0,
         slow_at_load: 0.5,
+        on_first_break: true,
     };
     let small = ok_scene("small_defective.ron");
     // The 48-node disk: an 8 m/s approach peaks 6% high (its slow-down covers about a third of
@@ -172,4 +176,42 @@ fn scenes_that_cannot_be_quasi_static_are_warned_about() {
     // The shipped default has nothing to warn about.
     let default = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).unwrap();
     assert!(warnings(&default).is_empty());
+}
+
+#[test]
+fn without_the_first_break_trigger_the_approach_holds_until_the_load_threshold() {
+    let scene = with_approach(
+        ok_scene("small_defective.ron"),
+        1.0,
+        Approach::Fast {
+            speed: 4.0,
+            ramp: 5.0,
+            slow_at_load: 0.3,
+            on_first_break: false,
+        },
+    );
+    let mut sim = Sim::from_scene(&scene).unwrap();
+    let threshold = 0.3 * sim.derived().splitting_load;
+    while sim.world.resource::<FailureStats>().broken_total == 0 && sim.ended().is_none() {
+        sim.step();
+    }
+    sim.step();
+    let slowing = |sim: &mut Sim| {
+        let mut q = sim.world.query::<&SpeedProgram>();
+        q.iter(&sim.world).next().unwrap().slowing_since
+    };
+    // This defective disk breaks its first bonds below 30% of the defect-free splitting load.
+    assert!(sim.world.resource::<Recorder>().last_force < threshold);
+    assert!(
+        slowing(&mut sim).is_none(),
+        "slowed down at the first break"
+    );
+    while sim.world.resource::<Recorder>().last_force < threshold && sim.ended().is_none() {
+        sim.step();
+    }
+    sim.step();
+    assert!(
+        slowing(&mut sim).is_some(),
+        "no slow-down at the load threshold"
+    );
 }

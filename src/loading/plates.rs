@@ -38,6 +38,8 @@ pub struct SpeedProgram {
     pub ramp: Real,
     /// Measured plate force (N/m) at which the plate slows down even if no bond broke yet.
     pub slow_at_force: Real,
+    /// Whether the first broken bond starts the slow-down.
+    pub on_first_break: bool,
     /// Time and speed at which the slow-down began.
     pub slowing_since: Option<(Real, Real)>,
 }
@@ -76,7 +78,8 @@ pub fn program_plate_speed(
     let t = clock.time + 0.5 * clock.dt;
     for (mut plate, mut program) in &mut plates {
         if program.slowing_since.is_none()
-            && (stats.broken_total > 0 || recorder.last_force >= program.slow_at_force)
+            && ((program.on_first_break && stats.broken_total > 0)
+                || recorder.last_force >= program.slow_at_force)
         {
             program.slowing_since = Some((t, program.speed(t)));
         }
@@ -128,6 +131,7 @@ pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpe
             speed: fast,
             ramp,
             slow_at_load,
+            on_first_break,
         } = speed.approach
         {
             plate.velocity = Vector::ZERO;
@@ -139,6 +143,7 @@ pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpe
                     slow: 0.5 * speed.plate_speed,
                     ramp: ramp * speed.transit_time,
                     slow_at_force: slow_at_load * speed.splitting_load,
+                    on_first_break,
                     slowing_since: None,
                 },
             ));

@@ -423,6 +423,11 @@ pub enum Approach {
         /// breaks its first bond only at its peak.
         #[serde(default = "default_slow_at_load")]
         slow_at_load: f64,
+        /// Slow down at the first broken bond (default true). `false` keeps the approach speed
+        /// until the force reaches `slow_at_load`, whatever breaks before (README § Fewer steps
+        /// measures what that costs).
+        #[serde(default = "default_on_first_break")]
+        on_first_break: bool,
     },
 }
 
@@ -432,6 +437,10 @@ fn default_ramp_transits() -> f64 {
 
 fn default_slow_at_load() -> f64 {
     0.5
+}
+
+fn default_on_first_break() -> bool {
+    true
 }
 
 /// Penalty contact with regularized Coulomb friction.

@@ -213,6 +213,7 @@ impl Scene {
                     speed,
                     ramp,
                     slow_at_load,
+                    ..
                 } = approach
                 {
                     positive("loading.Brazilian.approach.Fast.speed", speed)?;
