@@ -108,19 +108,29 @@ fn bench_whole_test(c: &mut Criterion) {
         unreachable!("a disk")
     };
     *nodes_per_diameter = 128;
+    report_memory(&Sim::from_scene(&scene).unwrap());
+    whole_test(c, "whole_test/128", &scene, 30);
+}
+
+/// One whole reference test at 256 nodes per diameter: the built-in default scene (the defective
+/// disk of `scenes/brazilian.ron`, fast approach then 0.5 m/s, about 19 000 steps), as
+/// `cargo run --release` runs it. About 20 s an iteration on 2 threads: 10 samples each.
+fn bench_whole_reference_test(c: &mut Criterion) {
+    let scene = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("built-in scene");
+    whole_test(c, "whole_test/256", &scene, 60);
+}
+
+/// Benchmarks `scene` run to its end on each thread count, 10 samples of about `seconds` in all.
+fn whole_test(c: &mut Criterion, group: &str, scene: &perigrain::scene::Scene, seconds: u64) {
     let probe = {
-        let mut sim = Sim::from_scene(&scene).unwrap();
-        report_memory(&sim);
+        let mut sim = Sim::from_scene(scene).unwrap();
         sim.run();
         (sim.clock().step, sim.body().1.bond_count() as u64)
     };
-    eprintln!(
-        "whole test at 128 nodes/D: {} steps, {} bonds",
-        probe.0, probe.1
-    );
-    let mut g = c.benchmark_group("whole_test/128");
+    eprintln!("{group}: {} steps, {} bonds", probe.0, probe.1);
+    let mut g = c.benchmark_group(group);
     g.sample_size(10)
-        .measurement_time(std::time::Duration::from_secs(30));
+        .measurement_time(std::time::Duration::from_secs(seconds));
     // Elements = bond updates of the whole test, so criterion's rate is bond updates per second.
     g.throughput(Throughput::Elements(probe.0 * probe.1));
     for n in thread_counts() {
@@ -131,42 +141,7 @@ fn bench_whole_test(c: &mut Criterion) {
         g.bench_function(format!("{n}_threads"), |b| {
             pool.install(|| {
                 b.iter(|| {
-                    let mut sim = Sim::from_scene(&scene).unwrap();
-                    sim.run()
-                })
-            })
-        });
-    }
-    g.finish();
-}
-
-/// One whole reference test at 256 nodes per diameter: the built-in default scene (the defective
-/// disk of `scenes/brazilian.ron`, fast approach then 0.5 m/s, about 19 000 steps), as
-/// `cargo run --release` runs it. About 20 s an iteration on 2 threads: 10 samples each.
-fn bench_whole_reference_test(c: &mut Criterion) {
-    let scene = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("built-in scene");
-    let probe = {
-        let mut sim = Sim::from_scene(&scene).unwrap();
-        sim.run();
-        (sim.clock().step, sim.body().1.bond_count() as u64)
-    };
-    eprintln!(
-        "whole test at 256 nodes/D: {} steps, {} bonds",
-        probe.0, probe.1
-    );
-    let mut g = c.benchmark_group("whole_test/256");
-    g.sample_size(10)
-        .measurement_time(std::time::Duration::from_secs(60));
-    g.throughput(Throughput::Elements(probe.0 * probe.1));
-    for n in thread_counts() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap();
-        g.bench_function(format!("{n}_threads"), |b| {
-            pool.install(|| {
-                b.iter(|| {
-                    let mut sim = Sim::from_scene(&scene).unwrap();
+                    let mut sim = Sim::from_scene(scene).unwrap();
                     sim.run()
                 })
             })

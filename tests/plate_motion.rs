@@ -33,6 +33,12 @@ fn plate_velocities(sim: &mut Sim) -> (Vector, Vector) {
     (top, bottom)
 }
 
+/// When the first programmed plate began to slow down.
+fn slowing_since(sim: &mut Sim) -> Option<(f64, f64)> {
+    let mut q = sim.world.query::<&SpeedProgram>();
+    q.iter(&sim.world).next().unwrap().slowing_since
+}
+
 #[test]
 fn plates_close_symmetrically_and_the_disk_does_not_translate() {
     let mut sim = Sim::from_scene(&ok_scene("small_intact.ron")).unwrap();
@@ -93,8 +99,7 @@ fn fast_approach_follows_its_program() {
     }
     // The program reads the failure count at the start of the next step.
     sim.step();
-    let mut q = sim.world.query::<&SpeedProgram>();
-    let since = q.iter(&sim.world).next().unwrap().slowing_since;
+    let since = slowing_since(&mut sim);
     assert!(since.is_some(), "the slow-down started");
     // … and holds 0.5 m/s per plate from one ramp later on.
     sim.run_steps((ramp / dt).ceil() as u64 + 1);
@@ -196,14 +201,10 @@ fn without_the_first_break_trigger_the_approach_holds_until_the_load_threshold()
         sim.step();
     }
     sim.step();
-    let slowing = |sim: &mut Sim| {
-        let mut q = sim.world.query::<&SpeedProgram>();
-        q.iter(&sim.world).next().unwrap().slowing_since
-    };
     // This defective disk breaks its first bonds below 30% of the defect-free splitting load.
     assert!(sim.world.resource::<Recorder>().last_force < threshold);
     assert!(
-        slowing(&mut sim).is_none(),
+        slowing_since(&mut sim).is_none(),
         "slowed down at the first break"
     );
     while sim.world.resource::<Recorder>().last_force < threshold && sim.ended().is_none() {
@@ -211,7 +212,7 @@ fn without_the_first_break_trigger_the_approach_holds_until_the_load_threshold()
     }
     sim.step();
     assert!(
-        slowing(&mut sim).is_some(),
+        slowing_since(&mut sim).is_some(),
         "no slow-down at the load threshold"
     );
 }

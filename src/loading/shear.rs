@@ -183,16 +183,16 @@ pub fn detect_shear_failure(
     }
 }
 
-/// Spawns the plates of a shear test on a body whose nodes span `ymin..=ymax` (m), touching its
-/// outermost rows with zero overlap (contact radius `dx/2`).
+/// Spawns the plates of a shear test, their surfaces at heights `bottom` and `top` (m): where the
+/// body's contact surface ends, so they start with zero overlap.
 pub fn spawn_shear(
     world: &mut World,
-    (ymin, ymax, dx): (Real, Real, Real),
+    (bottom, top): (Real, Real),
     (normal_force, shear_speed, servo_speed): (Real, Real, Real),
     force_drop: Option<Real>,
 ) {
     world.spawn((
-        Plate::new(Vector::new(0.0, ymax + 0.5 * dx), Vector::new(0.0, -1.0)),
+        Plate::new(Vector::new(0.0, top), Vector::new(0.0, -1.0)),
         PlateForce::default(),
         ShearPlate {
             normal_force,
@@ -205,7 +205,7 @@ pub fn spawn_shear(
         Name::new("top plate"),
     ));
     world.spawn((
-        Plate::new(Vector::new(0.0, ymin - 0.5 * dx), Vector::new(0.0, 1.0)),
+        Plate::new(Vector::new(0.0, bottom), Vector::new(0.0, 1.0)),
         PlateForce::default(),
         ShearBase,
         Name::new("bottom plate"),

@@ -200,7 +200,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             servo_speed,
         } => spawn_shear(
             world,
-            (bottom + 0.5 * d.spacing, top - 0.5 * d.spacing, d.spacing),
+            (bottom, top),
             (normal_force, shear_speed, servo_speed),
             scene.stop.force_below_peak_fraction,
         ),

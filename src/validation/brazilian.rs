@@ -52,11 +52,9 @@ fn contact_law(sim: &Sim) -> ContactLaw {
 /// The nodes overlapping each plate: `(measured, node indices)`.
 fn touching_nodes(sim: &Sim, law: &ContactLaw) -> Vec<(bool, Vec<usize>)> {
     let (nodes, _) = sim.body();
-    let radii = sim
-        .world
-        .try_query::<&ContactRadii>()
-        .and_then(|mut q| q.iter(&sim.world).next().map(|r| r.0.clone()));
-    let radius = |i: usize| radii.as_ref().map_or(law.radius, |r| r[i]);
+    let mut radii = sim.world.try_query::<&ContactRadii>();
+    let radii = radii.as_mut().and_then(|q| q.iter(&sim.world).next());
+    let radius = |i: usize| radii.map_or(law.radius, |r| r.0[i]);
     let mut q = sim
         .world
         .try_query::<(&Plate, Has<Measured>)>()
