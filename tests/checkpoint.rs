@@ -72,11 +72,35 @@ fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
             ramp: 5.0,
             slow_at_load: 0.5,
             on_first_break: true,
+            between: None,
+            intense: 0.04,
+            final_at_load: 0.75,
         },
     };
     // Measured: the first bond breaks at step 445 (the slow-down starts there and lasts about 250
     // steps), the peak is at 1 125: a stop during the ramp-up, one during the slow-down, one after.
     resumed_runs_match_the_straight_run(&scene, [200, 500, 900]);
+}
+
+#[test]
+fn a_three_speed_approach_resumes_with_its_window_of_recent_breaks() {
+    let mut scene = common::ok_scene(SCENE);
+    scene.loading = perigrain::scene::Loading::Brazilian {
+        plate_speed: 1.0,
+        approach: perigrain::scene::Approach::Fast {
+            speed: 4.0,
+            ramp: 2.0,
+            slow_at_load: 0.5,
+            on_first_break: true,
+            between: Some(2.0),
+            intense: 0.04,
+            final_at_load: 0.75,
+        },
+    };
+    // Measured: the first bonds break near step 390, the between speed holds from about 480, the
+    // final slow-down starts near 740: a stop at the between speed, one in the final slow-down,
+    // one after.
+    resumed_runs_match_the_straight_run(&scene, [500, 800, 1_000]);
 }
 
 fn resumed_runs_match_the_straight_run<const N: usize>(scene: &Scene, stops: [u64; N]) {

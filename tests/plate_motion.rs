@@ -79,6 +79,9 @@ fn fast_approach_follows_its_program() {
             ramp: 5.0,
             slow_at_load: 0.5,
             on_first_break: true,
+            between: None,
+            intense: 0.04,
+            final_at_load: 0.75,
         },
     );
     let mut sim = Sim::from_scene(&scene).unwrap();
@@ -132,6 +135,9 @@ fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
             ramp: 5.0,
             slow_at_load: 0.5,
             on_first_break: true,
+            between: None,
+            intense: 0.04,
+            final_at_load: 0.75,
         },
     ));
     let change = (fast - slow).abs() / slow;
@@ -153,6 +159,9 @@ fn an_approach_slower_than_the_plate_speed_is_refused() {
             ramp: 5.0,
             slow_at_load: 0.5,
             on_first_break: true,
+            between: None,
+            intense: 0.04,
+            final_at_load: 0.75,
         },
     );
     let e = scene.validate().unwrap_err().to_string();
@@ -168,6 +177,9 @@ fn scenes_that_cannot_be_quasi_static_are_warned_about() {
         ramp: 5.0,
         slow_at_load: 0.5,
         on_first_break: true,
+        between: None,
+        intense: 0.04,
+        final_at_load: 0.75,
     };
     let small = ok_scene("small_defective.ron");
     // The 48-node disk: an 8 m/s approach peaks 6% high (its slow-down covers about a third of
@@ -193,6 +205,9 @@ fn without_the_first_break_trigger_the_approach_holds_until_the_load_threshold()
             ramp: 5.0,
             slow_at_load: 0.3,
             on_first_break: false,
+            between: None,
+            intense: 0.04,
+            final_at_load: 0.75,
         },
     );
     let mut sim = Sim::from_scene(&scene).unwrap();

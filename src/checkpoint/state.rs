@@ -184,7 +184,7 @@ pub fn capture(world: &mut World) -> WorldState {
                 PlateState {
                     plate: *p,
                     force: *f,
-                    program: program.copied(),
+                    program: program.cloned(),
                 },
             )
         })

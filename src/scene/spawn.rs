@@ -161,6 +161,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
                 approach,
                 transit_time: d.transit_time,
                 splitting_load: d.splitting_load,
+                diametral_cut: diametral_cut(scene),
             };
             spawn_plates_at(world, bottom, top, speed)
         }
@@ -251,4 +252,17 @@ fn contact_radii(scene: &Scene, ref_pos: &[Vector], dx: f64) -> Option<ContactRa
             })
             .collect(),
     ))
+}
+
+/// Bonds that a straight crack across the body's diameter cuts: per grid column, the stencil's
+/// bonds that cross a line between two rows, `Σ dj` over the slots with `dj > 0` (18 for the
+/// 3.015·dx horizon), times the nodes per diameter.
+fn diametral_cut(scene: &Scene) -> usize {
+    let per_column: i32 = crate::scene::stencil(scene.body.horizon_factor())
+        .iter()
+        .filter(|&&(_, dj)| dj > 0)
+        .map(|&(_, dj)| dj)
+        .sum();
+    let columns = (scene.body.size() / scene.body.spacing()).round();
+    (f64::from(per_column) * columns) as usize
 }

@@ -428,11 +428,37 @@ pub enum Approach {
         /// measures what that costs).
         #[serde(default = "default_on_first_break")]
         on_first_break: bool,
+        /// Closing speed (m/s) from the first broken bond until the breaking turns intense
+        /// (`intense`), then `plate_speed`; default `None`: `plate_speed` from the first broken
+        /// bond. Defective disks break bonds at their defects long before the peak, in a slow
+        /// stable growth that does not need the final speed (README § Fewer steps).
+        #[serde(default)]
+        between: Option<f64>,
+        /// With `between`: the bonds broken within one transit time `D/c`, as a fraction of
+        /// those a crack across the diameter cuts, that slow the plates down to `plate_speed`
+        /// for good (default 0.04: the stable growth at defects breaks under 1% per transit, the
+        /// growth that leads to the peak 5% and more, a running crack over 30%).
+        #[serde(default = "default_intense")]
+        intense: f64,
+        /// With `between`: the fraction of the defect-free splitting load estimate at which the
+        /// plates slow down to `plate_speed` for good even without intense breaking (default
+        /// 0.75: the defect-free disk's peak is at 0.89 of the estimate at 256 nodes per
+        /// diameter and 0.98 at 128).
+        #[serde(default = "default_final_at_load")]
+        final_at_load: f64,
     },
 }
 
 fn default_ramp_transits() -> f64 {
     5.0
+}
+
+fn default_final_at_load() -> f64 {
+    0.75
+}
+
+fn default_intense() -> f64 {
+    0.04
 }
 
 fn default_slow_at_load() -> f64 {

@@ -213,10 +213,21 @@ impl Scene {
                     speed,
                     ramp,
                     slow_at_load,
+                    between,
+                    intense,
+                    final_at_load,
                     ..
                 } = approach
                 {
                     positive("loading.Brazilian.approach.Fast.speed", speed)?;
+                    if let Some(v) = between {
+                        positive("loading.Brazilian.approach.Fast.between", v)?;
+                        positive("loading.Brazilian.approach.Fast.intense", intense)?;
+                        positive(
+                            "loading.Brazilian.approach.Fast.final_at_load",
+                            final_at_load,
+                        )?;
+                    }
                     positive("loading.Brazilian.approach.Fast.ramp", ramp)?;
                     positive("loading.Brazilian.approach.Fast.slow_at_load", slow_at_load)?;
                     if speed < plate_speed {
