@@ -6,8 +6,9 @@ use super::StencilBonds;
 use crate::math::Real;
 
 /// Half-bonds in CSR form: node `i` owns `offsets[i]..offsets[i + 1]`, and every bond appears once
-/// from each end, so the force loop writes only to its own node (no atomics, any thread count gives
-/// the same bits). Rows are sorted by neighbour index.
+/// from each end, so the reference loop [`bond_forces_csr`](crate::systems::forces::bond_forces_csr)
+/// and failure write only to their own node. Rows are sorted by neighbour index. The grid mirror
+/// the force loop reads holds each bond once (see [`StencilBonds`]).
 #[derive(Component, Debug, Clone, Default)]
 pub struct Bonds {
     /// Row starts, `len = nodes + 1`.
@@ -16,7 +17,9 @@ pub struct Bonds {
     pub neighbor: Vec<u32>,
     /// Reference length `|ξ|` (m).
     pub rest_len: Vec<Real>,
-    /// Stiffness `k = c·dx⁴·(E_d/E)` (N per unit stretch); defects lower it.
+    /// Stiffness `k = c·dx⁴·(E_d/E)` (N per unit stretch); defects lower it. Symmetric: both
+    /// halves of a bond have the same (defects and edge weights depend on the bond alone), as the
+    /// grid stores one stiffness per bond.
     pub stiffness: Vec<Real>,
     /// Whether the bond still holds. Broken bonds never heal.
     pub intact: Vec<bool>,
@@ -50,18 +53,35 @@ impl Bonds {
     pub fn initial(&self, i: usize) -> u32 {
         self.offsets[i + 1] - self.offsets[i]
     }
-    /// Sets the stiffness of half-bond `b` (and what the force loop reads).
+    /// Sets the stiffness of half-bond `b` (and what the force loop reads). The grid's entry is
+    /// shared by both halves of the bond: set both to the same value
+    /// ([`Bonds::stiffness_is_symmetric`] checks it).
     pub fn set_stiffness(&mut self, b: usize, k: Real) {
         self.stiffness[b] = k;
         self.grid.k[self.grid.k_index[b] as usize] = if self.intact[b] { k as f32 } else { 0.0 };
     }
-    /// Breaks half-bond `b` of node `i`, for good.
+    /// Breaks half-bond `b` of node `i`, for good. The grid's entry, shared with the other half,
+    /// drops to zero at once: failure sees bitwise-equal stretches from both ends, so it breaks
+    /// the other half in the same step.
     pub fn break_half(&mut self, i: usize, b: usize) {
         if self.intact[b] {
             self.intact[b] = false;
             self.grid.k[self.grid.k_index[b] as usize] = 0.0;
             self.broken[i] += 1;
         }
+    }
+    /// Whether the grid mirror agrees with every half-bond: its shared entry holds the half's
+    /// stiffness (as `f32`) while the half is intact, zero once it broke. False if the two halves
+    /// of a bond were given different stiffnesses (or only one of them broke).
+    pub fn stiffness_is_symmetric(&self) -> bool {
+        (0..self.neighbor.len()).all(|b| {
+            let want = if self.intact[b] {
+                self.stiffness[b] as f32
+            } else {
+                0.0
+            };
+            self.grid.k[self.grid.k_index[b] as usize] == want
+        })
     }
     /// Damage of each node: broken bonds / initial bonds, in `[0, 1]` (0 for a node without bonds).
     pub fn damage(&self) -> Vec<Real> {

@@ -5,9 +5,13 @@ use crate::math::Real;
 /// The bonds of a body meshed by a square grid, laid out for the force loop: nodes are copied
 /// into a rectangular grid padded by the horizon (cells outside the body are ghosts that never
 /// move), so the neighbour in stencil slot `s` of cell `c` is always cell `c + offset[s]` and a
-/// bond needs no neighbour index, only its stiffness. Stiffnesses are stored slot-major
-/// (`k[s · cells + c]`, `f32`, zero for a ghost or broken bond), so the loop over a grid row for one
-/// slot streams contiguous memory and vectorizes: 4 bytes per half-bond instead of 21.
+/// bond needs no neighbour index, only its stiffness. Each bond is held once: only the "positive"
+/// half of the stencil (offsets `(di, dj)` with `dj > 0`, or `dj == 0` and `di > 0`; 14 of the 28
+/// slots of the reference horizon) is kept, at the bond's lower cell, and the force loop adds the
+/// bond's force to that cell and subtracts it from the neighbour. Stiffnesses are stored
+/// slot-major (`k[s · cells + c]`, `f32`, zero for a ghost or broken bond), so the loop over a
+/// grid row for one slot streams contiguous memory and vectorizes: 4 bytes per bond (one per grid
+/// cell and positive slot) instead of the 21 of each of its two CSR half-bonds.
 ///
 /// The CSR [`Bonds`](super::Bonds) stays the bond state of record; this is its mirror, updated by
 /// [`Bonds::set_stiffness`](super::Bonds::set_stiffness) and [`Bonds::break_half`](super::Bonds::break_half).
@@ -21,11 +25,11 @@ pub struct StencilBonds {
     pub rows: usize,
     /// Padding (cells) on every side: at least the stencil's reach.
     pub pad: usize,
-    /// Cell offset of each stencil slot.
+    /// Cell offset of each positive stencil slot (always `> 0`: the neighbour's cell comes later).
     pub slot_offset: Vec<isize>,
-    /// `1/|ξ|` of each slot (1/m).
+    /// `1/|ξ|` of each positive slot (1/m).
     pub slot_inv_len: Vec<Real>,
-    /// Stiffness per slot and cell, slot-major (N per unit stretch).
+    /// Stiffness per positive slot and cell, slot-major (N per unit stretch): one entry per bond.
     pub k: Vec<f32>,
     /// Cell of each node.
     pub cell_of_node: Vec<u32>,
@@ -35,11 +39,11 @@ pub struct StencilBonds {
     /// Nodes of padded row `r`: `row_nodes[r]..row_nodes[r + 1]` (nodes are numbered in cell
     /// order), so copying positions into the grid is parallel by rows.
     pub row_nodes: Vec<u32>,
-    /// Index into `k` of each CSR half-bond.
+    /// Index into `k` of each CSR half-bond: both halves of a bond map to the same entry.
     pub k_index: Vec<u32>,
-    /// Reference bond vector `ξ` of each slot (m), for the `f32` loop.
+    /// Reference bond vector `ξ` of each positive slot (m), for the `f32` loop.
     pub slot_xi: Vec<[f32; 2]>,
-    /// `|ξ|` of each slot (m), for the `f32` loop.
+    /// `|ξ|` of each positive slot (m), for the `f32` loop.
     pub slot_len: Vec<f32>,
     /// Reference position of each cell (m).
     pub x0: Vec<Real>,

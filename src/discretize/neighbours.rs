@@ -23,11 +23,35 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         ((c[1] - lattice.min[1]) as usize + pad) * width + (c[0] - lattice.min[0]) as usize + pad
     };
 
+    // The grid keeps each bond once, in the slot of its "positive" offset (`dj > 0`, or `dj == 0`
+    // and `di > 0`) at the cell of its lower end; `opposite[s]` is the positive slot of a
+    // negative stencil member `s` (the other end's view of the same bond).
+    let positive: Vec<usize> = (0..stencil.len())
+        .filter(|&s| is_positive(stencil[s]))
+        .collect();
+    let slot_of = |(di, dj): (i32, i32)| {
+        positive
+            .iter()
+            .position(|&p| stencil[p] == (di, dj))
+            .expect("the stencil is symmetric")
+    };
+    let half_slot: Vec<(usize, bool)> = stencil
+        .iter()
+        .map(|&(di, dj)| {
+            if is_positive((di, dj)) {
+                (slot_of((di, dj)), true)
+            } else {
+                (slot_of((-di, -dj)), false)
+            }
+        })
+        .collect();
+    let slot_offset_of = |(di, dj): (i32, i32)| dj as isize * width as isize + di as isize;
+
     let mut offsets = Vec::with_capacity(n + 1);
     let mut neighbor = Vec::with_capacity(n * stencil.len());
     let mut rest_len = Vec::with_capacity(n * stencil.len());
     let mut k_index = Vec::with_capacity(n * stencil.len());
-    let mut k = vec![0.0f32; stencil.len() * cells];
+    let mut k = vec![0.0f32; positive.len() * cells];
     offsets.push(0u32);
     let mut row: Vec<(u32, f64, usize)> = Vec::with_capacity(stencil.len());
     for c in &lattice.cell {
@@ -41,7 +65,15 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         for &(j, l, s) in &row {
             neighbor.push(j);
             rest_len.push(l);
-            let idx = s * cells + cell_of(*c);
+            // Both halves of a bond share one entry: at this cell for a positive offset, at the
+            // neighbour's cell (in the opposite slot) for a negative one.
+            let (p, own) = half_slot[s];
+            let low = if own {
+                cell_of(*c)
+            } else {
+                (cell_of(*c) as isize + slot_offset_of(stencil[s])) as usize
+            };
+            let idx = p * cells + low;
             k[idx] = stiffness as f32;
             k_index.push(idx as u32);
         }
@@ -99,18 +131,20 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
     let grid = StencilBonds {
         row_nodes,
         precision: Default::default(),
-        slot_xi: stencil
+        slot_xi: positive
             .iter()
-            .map(|&(di, dj)| {
+            .map(|&p| stencil[p])
+            .map(|(di, dj)| {
                 [
                     (f64::from(di) * lattice.spacing) as f32,
                     (f64::from(dj) * lattice.spacing) as f32,
                 ]
             })
             .collect(),
-        slot_len: stencil
+        slot_len: positive
             .iter()
-            .map(|&(di, dj)| (f64::from(di * di + dj * dj).sqrt() * lattice.spacing) as f32)
+            .map(|&p| stencil[p])
+            .map(|(di, dj)| (f64::from(di * di + dj * dj).sqrt() * lattice.spacing) as f32)
             .collect(),
         x0: x.clone(),
         y0: y.clone(),
@@ -118,13 +152,14 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         width,
         rows,
         pad,
-        slot_offset: stencil
+        slot_offset: positive
             .iter()
-            .map(|&(di, dj)| dj as isize * width as isize + di as isize)
+            .map(|&p| slot_offset_of(stencil[p]))
             .collect(),
-        slot_inv_len: stencil
+        slot_inv_len: positive
             .iter()
-            .map(|&(di, dj)| 1.0 / (f64::from(di * di + dj * dj).sqrt() * lattice.spacing))
+            .map(|&p| stencil[p])
+            .map(|(di, dj)| 1.0 / (f64::from(di * di + dj * dj).sqrt() * lattice.spacing))
             .collect(),
         k,
         cell_of_node,
@@ -150,6 +185,12 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
     }
 }
 
+/// Whether a stencil offset is the one of its pair `±(di, dj)` that the grid stores: `dj > 0`, or
+/// `dj == 0` and `di > 0`. Its neighbour lies in the same or a later row, to the right in the same.
+fn is_positive((di, dj): (i32, i32)) -> bool {
+    dj > 0 || (dj == 0 && di > 0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,26 +210,36 @@ mod tests {
     }
 
     #[test]
-    fn grid_mirror_holds_exactly_the_csr_bonds() {
+    fn grid_mirror_holds_exactly_the_csr_bonds_once() {
         let lattice = disk_lattice(16, 0.5);
         let st = stencil(3.015);
         let bonds = build_bonds(&lattice, &st, 2.0);
         let g = &bonds.grid;
+        assert_eq!(g.slot_offset.len(), st.len() / 2);
+        assert_eq!(g.k.len(), g.slot_offset.len() * g.cells());
         assert_eq!(
             g.k.iter().filter(|&&k| k != 0.0).count(),
-            bonds.neighbor.len()
+            bonds.bond_count()
         );
+        let mut halves = vec![0u32; g.k.len()];
         for i in 0..bonds.node_count() {
             let ci = g.cell_of_node[i] as usize;
             assert!((g.x[ci] - f64::from(lattice.cell[i][0]) * 0.5).abs() < 1e-12);
             for b in bonds.row(i) {
                 let idx = g.k_index[b] as usize;
+                halves[idx] += 1;
                 let (s, c) = (idx / g.cells(), idx % g.cells());
-                assert_eq!(c, ci);
-                let j = (ci as isize + g.slot_offset[s]) as usize;
-                assert_eq!(j, g.cell_of_node[bonds.neighbor[b] as usize] as usize);
+                let cj = g.cell_of_node[bonds.neighbor[b] as usize] as usize;
+                // The entry sits at the bond's lower end, its slot pointing at the other end.
+                let (lo, hi) = (ci.min(cj), ci.max(cj));
+                assert_eq!(c, lo);
+                assert_eq!((c as isize + g.slot_offset[s]) as usize, hi);
                 assert!((g.slot_inv_len[s] * bonds.rest_len[b] - 1.0).abs() < 1e-14);
             }
+        }
+        // Both halves of every bond, and nothing else, share each nonzero entry.
+        for (idx, &h) in halves.iter().enumerate() {
+            assert_eq!(h, if g.k[idx] != 0.0 { 2 } else { 0 });
         }
     }
 }

@@ -33,7 +33,8 @@ pub const BYTES_PER_HALF_BOND: usize =
 pub const BYTES_PER_GRID_CELL: usize =
     7 * size_of::<Real>() + 5 * size_of::<f32>() + size_of::<u32>();
 
-/// Bytes per stencil slot and grid cell: one `f32` stiffness.
+/// Bytes per positive stencil slot (half the stencil: the grid holds each bond once) and grid
+/// cell: one `f32` stiffness.
 pub const BYTES_PER_GRID_SLOT: usize = size_of::<f32>();
 
 /// What a scene's body occupies.
@@ -55,6 +56,8 @@ impl Scene {
     pub fn footprint(&self) -> Footprint {
         let hf = self.body.horizon_factor();
         let slots = super::stencil(hf).len() as u64;
+        // The grid keeps one of the two slots `±(di, dj)` of each pair.
+        let grid_slots = slots / 2;
         let reach = hf.floor().max(1.0) as u64;
         let (nodes, extent) = match self.body {
             Body::Disk {
@@ -86,7 +89,7 @@ impl Scene {
         let bytes = nodes as f64 * BYTES_PER_NODE as f64
             + half_bonds as f64 * BYTES_PER_HALF_BOND as f64
             + grid_cells as f64
-                * (BYTES_PER_GRID_CELL as f64 + (slots * BYTES_PER_GRID_SLOT as u64) as f64);
+                * (BYTES_PER_GRID_CELL as f64 + (grid_slots * BYTES_PER_GRID_SLOT as u64) as f64);
         Footprint {
             nodes,
             half_bonds,

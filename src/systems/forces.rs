@@ -9,8 +9,14 @@ use super::MIN_NODES_PER_TASK;
 use crate::components::{Bonds, Nodes, Precision, StencilBonds};
 use crate::math::{Real, Vector};
 
-/// Grid rows per rayon task (a row of the reference disk is about 7 000 half-bonds).
-const MIN_ROWS_PER_TASK: usize = 2;
+/// Grid rows per rayon task: the sweep runs in blocks of this many rows (at least the stencil's
+/// reach, so blocks two apart never write the same cell). Fixed, never derived from the thread
+/// count: the order of every cell's additions, hence the bits, depends on it alone.
+const BLOCK_ROWS: usize = 8;
+
+/// Columns per segment of a row: the per-bond forces of one slot over a segment are held in
+/// row-local buffers (`SEGMENT` values each, L1-resident) between computing and scattering them.
+const SEGMENT: usize = 256;
 
 /// Guards the division by a bond's length for ghost bonds (stiffness 0), whose two cells could
 /// in principle coincide; real bonds are never that short.
@@ -21,11 +27,15 @@ const TINY_LENGTH32: f32 = 1e-30;
 /// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` (−∞ without
 /// intact bonds). The stiffness is read as `f32` (relative error 6e-8, far below every tolerance).
 ///
-/// The loop runs on the padded grid of [`StencilBonds`]: positions are copied into it, each grid
-/// row is one task that sums, slot after slot, the contributions of every cell of the row (a
-/// contiguous, vectorizable loop), and the forces are copied back. Each node's terms are added in
-/// slot order, the order of its CSR row, so the result is the one [`bond_forces_csr`] gives (up to
-/// the sign of zero), whatever the thread count.
+/// The loop runs on the padded grid of [`StencilBonds`], which holds each bond once, at its lower
+/// cell: positions are copied into the grid; for each cell and each of the (positive) stencil
+/// slots, the bond's force is computed once, added to the cell and subtracted from its neighbour
+/// (a row's slot is a contiguous, vectorizable loop over the row's cells); the forces are copied
+/// back. A bond reaches `pad` rows ahead, so the grid is swept in blocks of [`BLOCK_ROWS`] rows,
+/// the even blocks in parallel, then the odd ones: no two tasks write the same cell, and the
+/// order of each cell's additions is fixed by the grid and `BLOCK_ROWS`, whatever the thread
+/// count. That order is not the CSR row order, so the sums agree with [`bond_forces_csr`] to
+/// rounding, not bit for bit (each bond's force is the same bits as there).
 pub fn bond_forces(
     pos: &[Vector],
     grid: &mut StencilBonds,
@@ -35,6 +45,64 @@ pub fn bond_forces(
     match grid.precision {
         Precision::F64 => bond_forces_f64(pos, grid, force, max_stretch),
         Precision::F32 => bond_forces_f32(pos, grid, force, max_stretch),
+    }
+}
+
+/// Runs `block(first_row, cell_offset, [fx, fy, smax])` on every block of `block_rows` grid rows,
+/// where the three slices start at the block's first cell (`cell_offset`) and span up to two
+/// blocks: the even blocks in parallel, then the odd ones. A block may write its own rows and
+/// up to `block_rows` rows past them.
+fn two_phase<T: Send>(
+    width: usize,
+    block_rows: usize,
+    acc: [&mut [T]; 3],
+    block: impl Fn(usize, usize, [&mut [T]; 3]) + Sync,
+) {
+    let [fx, fy, sm] = acc;
+    let chunk = 2 * block_rows * width;
+    for phase in 0..2 {
+        let skip = (phase * block_rows * width).min(fx.len());
+        fx[skip..]
+            .par_chunks_mut(chunk)
+            .zip(fy[skip..].par_chunks_mut(chunk))
+            .zip(sm[skip..].par_chunks_mut(chunk))
+            .enumerate()
+            .for_each(|(i, ((a, b), c))| {
+                let r0 = phase * block_rows + 2 * i * block_rows;
+                block(r0, r0 * width, [a, b, c]);
+            });
+    }
+}
+
+/// Grid rows `[first, last)` of the block starting at row `r0` that hold cells of the body.
+fn block_rows(r0: usize, block: usize, rows: usize, pad: usize) -> std::ops::Range<usize> {
+    r0.max(pad)..(r0 + block).min(rows.saturating_sub(pad))
+}
+
+/// Subtracts a segment's bond forces from the neighbours' sums, and raises their max stretches:
+/// one contiguous loop each, apart from the loop that computed them, so that the compiler sees no
+/// loop-carried dependence (a slot's neighbour may lie in the same row).
+#[inline(always)]
+fn sub_from<T: Copy + std::ops::SubAssign>(dst: &mut [T], src: &[T]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        *d -= s;
+    }
+}
+#[inline(always)]
+fn max_into<T: Copy + PartialOrd>(dst: &mut [T], src: &[T]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        *d = if s > *d { s } else { *d };
+    }
+}
+
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 
@@ -70,7 +138,6 @@ pub fn bond_forces_f64(
     x.par_chunks_mut(w)
         .zip(y.par_chunks_mut(w))
         .enumerate()
-        .with_min_len(MIN_ROWS_PER_TASK)
         .for_each(|(r, (xr, yr))| {
             for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
                 let q = cell_of_node[n] as usize - r * w;
@@ -78,33 +145,30 @@ pub fn bond_forces_f64(
                 yr[q] = pos[n].y;
             }
         });
-    let cells = w * rows;
-    let (x, y, k): (&[Real], &[Real], &[f32]) = (x, y, k);
-    let wide = simd_available();
-    fx.par_chunks_mut(w)
-        .zip(fy.par_chunks_mut(w))
-        .zip(smax.par_chunks_mut(w))
-        .enumerate()
-        .skip(pad)
-        .take(rows.saturating_sub(2 * pad))
-        .with_min_len(MIN_ROWS_PER_TASK)
-        .for_each(|(r, ((fxr, fyr), smr))| {
-            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
-            if a == b {
-                return;
-            }
-            let row = Row {
-                lo: r * w + a,
-                len: b - a,
-                cells,
-                x,
-                y,
-                k,
-                slot_offset,
-                slot_inv_len,
-            };
-            row_forces(&row, &mut fxr[a..b], &mut fyr[a..b], &mut smr[a..b], wide);
+    fx.par_iter_mut()
+        .zip(fy.par_iter_mut())
+        .zip(smax.par_iter_mut())
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|((a, b), c)| {
+            (*a, *b, *c) = (0.0, 0.0, Real::NEG_INFINITY);
         });
+    let grid = Grid64 {
+        width: w,
+        rows,
+        pad,
+        block: BLOCK_ROWS.max(pad),
+        cells: w * rows,
+        row_span,
+        x,
+        y,
+        k,
+        slot_offset,
+        slot_inv_len,
+    };
+    let wide = simd_available();
+    two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
+        block_forces(&grid, r0, base, acc, wide);
+    });
     let (fx, fy, smax): (&[Real], &[Real], &[Real]) = (fx, fy, smax);
     force
         .par_iter_mut()
@@ -118,11 +182,14 @@ pub fn bond_forces_f64(
         });
 }
 
-/// One grid row's inputs.
-struct Row<'a> {
-    lo: usize,
-    len: usize,
+/// The grid's inputs to the `f64` loop.
+struct Grid64<'a> {
+    width: usize,
+    rows: usize,
+    pad: usize,
+    block: usize,
     cells: usize,
+    row_span: &'a [(u32, u32)],
     x: &'a [Real],
     y: &'a [Real],
     k: &'a [f32],
@@ -130,70 +197,81 @@ struct Row<'a> {
     slot_inv_len: &'a [Real],
 }
 
-fn simd_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-fn row_forces(row: &Row, fx: &mut [Real], fy: &mut [Real], smax: &mut [Real], wide: bool) {
+fn block_forces(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3], wide: bool) {
     #[cfg(target_arch = "x86_64")]
     if wide {
         // SAFETY: `wide` is true only when the CPU reports AVX2 (`simd_available`), the one
         // precondition of calling a function compiled for it.
-        unsafe { row_forces_avx2(row, fx, fy, smax) };
+        unsafe { block_forces_avx2(g, r0, base, acc) };
         return;
     }
     let _ = wide;
-    row_forces_body(row, fx, fy, smax);
+    block_forces_body(g, r0, base, acc);
 }
 
 /// The same loop compiled for AVX2 (4 lanes of f64). Without fused multiply-add, which Rust never
 /// introduces on its own, every operation rounds as in the baseline build: the same bits.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn row_forces_avx2(row: &Row, fx: &mut [Real], fy: &mut [Real], smax: &mut [Real]) {
-    row_forces_body(row, fx, fy, smax);
+fn block_forces_avx2(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3]) {
+    block_forces_body(g, r0, base, acc);
 }
 
 #[inline(always)]
-fn row_forces_body(row: &Row, fx: &mut [Real], fy: &mut [Real], smax: &mut [Real]) {
-    let (lo, m) = (row.lo, row.len);
-    fx.fill(0.0);
-    fy.fill(0.0);
-    smax.fill(Real::NEG_INFINITY);
-    let xc = &row.x[lo..lo + m];
-    let yc = &row.y[lo..lo + m];
-    for (s, (&o, &il)) in row.slot_offset.iter().zip(row.slot_inv_len).enumerate() {
-        let j0 = (lo as isize + o) as usize;
-        let xn = &row.x[j0..j0 + m];
-        let yn = &row.y[j0..j0 + m];
-        let ks = &row.k[s * row.cells + lo..s * row.cells + lo + m];
-        for q in 0..m {
-            let dx = xn[q] - xc[q];
-            let dy = yn[q] - yc[q];
-            let len = (dx * dx + dy * dy).sqrt();
-            let st = len * il - 1.0;
-            let kk = Real::from(ks[q]);
-            let f = kk * st / if len > TINY_LENGTH { len } else { TINY_LENGTH };
-            fx[q] += dx * f;
-            fy[q] += dy * f;
-            // Broken and ghost bonds (k = 0) have no say in the max stretch.
-            let cand = if kk > 0.0 { st } else { Real::NEG_INFINITY };
-            smax[q] = if cand > smax[q] { cand } else { smax[q] };
+fn block_forces_body(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3]) {
+    let [fx, fy, sm] = acc;
+    let mut tx = [0.0; SEGMENT];
+    let mut ty = [0.0; SEGMENT];
+    let mut ts = [0.0; SEGMENT];
+    for r in block_rows(r0, g.block, g.rows, g.pad) {
+        let (a, b) = (g.row_span[r].0 as usize, g.row_span[r].1 as usize);
+        let mut lo = r * g.width + a;
+        let end = r * g.width + b;
+        while lo < end {
+            let m = (end - lo).min(SEGMENT);
+            let (tx, ty, ts) = (&mut tx[..m], &mut ty[..m], &mut ts[..m]);
+            let xc = &g.x[lo..lo + m];
+            let yc = &g.y[lo..lo + m];
+            let own = lo - base;
+            for (s, (&o, &il)) in g.slot_offset.iter().zip(g.slot_inv_len).enumerate() {
+                let j0 = (lo as isize + o) as usize;
+                let xn = &g.x[j0..j0 + m];
+                let yn = &g.y[j0..j0 + m];
+                let ks = &g.k[s * g.cells + lo..s * g.cells + lo + m];
+                let (fxo, fyo, smo) = (
+                    &mut fx[own..own + m],
+                    &mut fy[own..own + m],
+                    &mut sm[own..own + m],
+                );
+                for q in 0..m {
+                    let dx = xn[q] - xc[q];
+                    let dy = yn[q] - yc[q];
+                    let len = (dx * dx + dy * dy).sqrt();
+                    let st = len * il - 1.0;
+                    let kk = Real::from(ks[q]);
+                    let f = kk * st / if len > TINY_LENGTH { len } else { TINY_LENGTH };
+                    tx[q] = dx * f;
+                    ty[q] = dy * f;
+                    // Broken and ghost bonds (k = 0) have no say in the max stretch.
+                    ts[q] = if kk > 0.0 { st } else { Real::NEG_INFINITY };
+                    fxo[q] += tx[q];
+                    fyo[q] += ty[q];
+                    smo[q] = if ts[q] > smo[q] { ts[q] } else { smo[q] };
+                }
+                let nb = j0 - base;
+                sub_from(&mut fx[nb..nb + m], tx);
+                sub_from(&mut fy[nb..nb + m], ty);
+                max_into(&mut sm[nb..nb + m], ts);
+            }
+            lo += m;
         }
     }
 }
 
 /// [`bond_forces`] in `f32`: displacements relative to the reference grid, the stretch from the
-/// displacement difference (`|η|² − |ξ|² = 2ξ·Δu + Δu²` has no cancellation), `f32` sums per
-/// node in slot order, 8 lanes with AVX2. Deterministic like the `f64` loop; within `f32`
-/// rounding of it (the tests bound the difference).
+/// displacement difference (`|η|² − |ξ|² = 2ξ·Δu + Δu²` has no cancellation), one division per
+/// bond, `f32` sums, 8 lanes with AVX2. Deterministic like the `f64` loop; within `f32` rounding
+/// of it (the tests bound the difference).
 pub fn bond_forces_f32(
     pos: &[Vector],
     grid: &mut StencilBonds,
@@ -225,7 +303,6 @@ pub fn bond_forces_f32(
     ux.par_chunks_mut(w)
         .zip(uy.par_chunks_mut(w))
         .enumerate()
-        .with_min_len(MIN_ROWS_PER_TASK)
         .for_each(|(r, (uxr, uyr))| {
             for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
                 let c = cell_of_node[n] as usize;
@@ -234,34 +311,31 @@ pub fn bond_forces_f32(
                 uyr[q] = (pos[n].y - y0[c]) as f32;
             }
         });
-    let cells = w * rows;
-    let (ux, uy, k): (&[f32], &[f32], &[f32]) = (ux, uy, k);
-    let wide = simd_available();
-    fx.par_chunks_mut(w)
-        .zip(fy.par_chunks_mut(w))
-        .zip(smax.par_chunks_mut(w))
-        .enumerate()
-        .skip(pad)
-        .take(rows.saturating_sub(2 * pad))
-        .with_min_len(MIN_ROWS_PER_TASK)
-        .for_each(|(r, ((fxr, fyr), smr))| {
-            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
-            if a == b {
-                return;
-            }
-            let row = Row32 {
-                lo: r * w + a,
-                len: b - a,
-                cells,
-                ux,
-                uy,
-                k,
-                slot_offset,
-                slot_xi,
-                slot_len,
-            };
-            row_forces32(&row, &mut fxr[a..b], &mut fyr[a..b], &mut smr[a..b], wide);
+    fx.par_iter_mut()
+        .zip(fy.par_iter_mut())
+        .zip(smax.par_iter_mut())
+        .with_min_len(MIN_NODES_PER_TASK)
+        .for_each(|((a, b), c)| {
+            (*a, *b, *c) = (0.0, 0.0, f32::NEG_INFINITY);
         });
+    let grid = Grid32 {
+        width: w,
+        rows,
+        pad,
+        block: BLOCK_ROWS.max(pad),
+        cells: w * rows,
+        row_span,
+        ux,
+        uy,
+        k,
+        slot_offset,
+        slot_xi,
+        slot_len,
+    };
+    let wide = simd_available();
+    two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
+        block_forces32(&grid, r0, base, acc, wide);
+    });
     let (fx, fy, smax): (&[f32], &[f32], &[f32]) = (fx, fy, smax);
     force
         .par_iter_mut()
@@ -275,11 +349,14 @@ pub fn bond_forces_f32(
         });
 }
 
-/// One grid row's inputs for the `f32` loop.
-struct Row32<'a> {
-    lo: usize,
-    len: usize,
+/// The grid's inputs to the `f32` loop.
+struct Grid32<'a> {
+    width: usize,
+    rows: usize,
+    pad: usize,
+    block: usize,
     cells: usize,
+    row_span: &'a [(u32, u32)],
     ux: &'a [f32],
     uy: &'a [f32],
     k: &'a [f32],
@@ -288,61 +365,89 @@ struct Row32<'a> {
     slot_len: &'a [f32],
 }
 
-fn row_forces32(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32], wide: bool) {
+fn block_forces32(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3], wide: bool) {
     #[cfg(target_arch = "x86_64")]
     if wide {
         // SAFETY: `wide` is true only when the CPU reports AVX2 (`simd_available`), the one
         // precondition of calling a function compiled for it.
-        unsafe { row_forces32_avx2(row, fx, fy, smax) };
+        unsafe { block_forces32_avx2(g, r0, base, acc) };
         return;
     }
     let _ = wide;
-    row_forces32_body(row, fx, fy, smax);
+    block_forces32_body(g, r0, base, acc);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn row_forces32_avx2(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32]) {
-    row_forces32_body(row, fx, fy, smax);
+fn block_forces32_avx2(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3]) {
+    block_forces32_body(g, r0, base, acc);
 }
 
 #[inline(always)]
-fn row_forces32_body(row: &Row32, fx: &mut [f32], fy: &mut [f32], smax: &mut [f32]) {
-    let (lo, m) = (row.lo, row.len);
-    fx.fill(0.0);
-    fy.fill(0.0);
-    smax.fill(f32::NEG_INFINITY);
-    let uxc = &row.ux[lo..lo + m];
-    let uyc = &row.uy[lo..lo + m];
-    for (s, ((&o, &[xx, xy]), &l)) in row
-        .slot_offset
-        .iter()
-        .zip(row.slot_xi)
-        .zip(row.slot_len)
-        .enumerate()
-    {
-        let j0 = (lo as isize + o) as usize;
-        let uxn = &row.ux[j0..j0 + m];
-        let uyn = &row.uy[j0..j0 + m];
-        let ks = &row.k[s * row.cells + lo..s * row.cells + lo + m];
-        for q in 0..m {
-            let dux = uxn[q] - uxc[q];
-            let duy = uyn[q] - uyc[q];
-            let dx = xx + dux;
-            let dy = xy + duy;
-            let len = (dx * dx + dy * dy).sqrt();
-            let st = (2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy)) / (l * (len + l));
-            let kk = ks[q];
-            let f = kk * st
-                / if len > TINY_LENGTH32 {
-                    len
-                } else {
-                    TINY_LENGTH32
-                };
-            fx[q] += dx * f;
-            fy[q] += dy * f;
-            let cand = if kk > 0.0 { st } else { f32::NEG_INFINITY };
-            smax[q] = if cand > smax[q] { cand } else { smax[q] };
+fn block_forces32_body(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3]) {
+    let [fx, fy, sm] = acc;
+    let mut tx = [0.0f32; SEGMENT];
+    let mut ty = [0.0f32; SEGMENT];
+    let mut ts = [0.0f32; SEGMENT];
+    for r in block_rows(r0, g.block, g.rows, g.pad) {
+        let (a, b) = (g.row_span[r].0 as usize, g.row_span[r].1 as usize);
+        let mut lo = r * g.width + a;
+        let end = r * g.width + b;
+        while lo < end {
+            let m = (end - lo).min(SEGMENT);
+            let (tx, ty, ts) = (&mut tx[..m], &mut ty[..m], &mut ts[..m]);
+            let uxc = &g.ux[lo..lo + m];
+            let uyc = &g.uy[lo..lo + m];
+            let own = lo - base;
+            for (s, ((&o, &[xx, xy]), &l)) in g
+                .slot_offset
+                .iter()
+                .zip(g.slot_xi)
+                .zip(g.slot_len)
+                .enumerate()
+            {
+                let j0 = (lo as isize + o) as usize;
+                let uxn = &g.ux[j0..j0 + m];
+                let uyn = &g.uy[j0..j0 + m];
+                let ks = &g.k[s * g.cells + lo..s * g.cells + lo + m];
+                let (fxo, fyo, smo) = (
+                    &mut fx[own..own + m],
+                    &mut fy[own..own + m],
+                    &mut sm[own..own + m],
+                );
+                for q in 0..m {
+                    let dux = uxn[q] - uxc[q];
+                    let duy = uyn[q] - uyc[q];
+                    let dx = xx + dux;
+                    let dy = xy + duy;
+                    let len = (dx * dx + dy * dy).sqrt();
+                    // |η|² − |ξ|², without cancellation.
+                    let num = 2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy);
+                    let lg = if len > TINY_LENGTH32 {
+                        len
+                    } else {
+                        TINY_LENGTH32
+                    };
+                    // The one division: s = num/(|ξ|(|η| + |ξ|)), f = k·s/|η| = k·num·r.
+                    let rcp = 1.0 / (l * (len + l) * lg);
+                    let kk = ks[q];
+                    let st = num * rcp * lg;
+                    // Ghost and broken bonds (k = 0) carry no force (even where a ghost bond's
+                    // `rcp` overflows) and have no say in the max stretch.
+                    let f = if kk > 0.0 { kk * num * rcp } else { 0.0 };
+                    tx[q] = dx * f;
+                    ty[q] = dy * f;
+                    ts[q] = if kk > 0.0 { st } else { f32::NEG_INFINITY };
+                    fxo[q] += tx[q];
+                    fyo[q] += ty[q];
+                    smo[q] = if ts[q] > smo[q] { ts[q] } else { smo[q] };
+                }
+                let nb = j0 - base;
+                sub_from(&mut fx[nb..nb + m], tx);
+                sub_from(&mut fy[nb..nb + m], ty);
+                max_into(&mut sm[nb..nb + m], ts);
+            }
+            lo += m;
         }
     }
 }
@@ -397,7 +502,7 @@ mod tests {
     use crate::scene::stencil;
 
     #[test]
-    fn grid_kernel_gives_the_csr_sums_bit_for_bit() {
+    fn grid_kernel_gives_the_csr_sums() {
         let lattice = disk_lattice(24, 0.1);
         let mut bonds = build_bonds(&lattice, &stencil(3.015), 1.5);
         // Distort the body and break and weaken some bonds.
@@ -412,13 +517,30 @@ mod tests {
                 )
             })
             .collect();
-        for b in (0..bonds.neighbor.len()).step_by(7) {
-            bonds.set_stiffness(b, 0.3);
+        // Both halves of a bond alike, as defects, edge weights and failure treat them (the grid
+        // holds one stiffness per bond).
+        let twin = |bonds: &Bonds, i: usize, b: usize| {
+            let j = bonds.neighbor[b] as usize;
+            let c = bonds
+                .row(j)
+                .find(|&c| bonds.neighbor[c] as usize == i)
+                .unwrap();
+            (j, c)
+        };
+        for i in 0..bonds.node_count() {
+            for b in bonds.row(i).step_by(7) {
+                let (_, c) = twin(&bonds, i, b);
+                bonds.set_stiffness(b, 0.3);
+                bonds.set_stiffness(c, 0.3);
+            }
         }
         for i in (0..bonds.node_count()).step_by(5) {
             let b = bonds.row(i).start;
+            let (j, c) = twin(&bonds, i, b);
             bonds.break_half(i, b);
+            bonds.break_half(j, c);
         }
+        assert!(bonds.stiffness_is_symmetric());
         let n = pos.len();
         let (mut f1, mut s1) = (vec![Vector::ZERO; n], vec![0.0; n]);
         let (mut f2, mut s2) = (vec![Vector::ZERO; n], vec![0.0; n]);
@@ -427,7 +549,23 @@ mod tests {
         assert!(f1.iter().any(|f| f.length() > 0.0));
         bonds.grid.precision = Precision::F64;
         bond_forces(&pos, &mut bonds.grid, &mut f2, &mut s2);
-        assert_eq!(f1, f2);
+        // The grid computes each bond once and adds it to both ends, in an order of its own, so
+        // its f64 sums differ from the CSR row sums by summation rounding alone (each bond's
+        // force and stretch are the same bits): force within 1e-12 of the largest bond force,
+        // max stretch exactly.
+        let fmax = 1.5
+            * s1.iter()
+                .copied()
+                .filter(|s| s.is_finite())
+                .fold(0.0, f64::max);
+        for i in 0..n {
+            assert!(
+                (f1[i] - f2[i]).length() <= 1e-12 * fmax,
+                "node {i}: {} vs {}",
+                f1[i],
+                f2[i]
+            );
+        }
         assert_eq!(s1, s2);
 
         // The f32 loop: within f32 rounding of the f64 sums. Scale: the largest single bond
@@ -459,5 +597,22 @@ mod tests {
                 assert_eq!(s1[i], s3[i]);
             }
         }
+    }
+
+    #[test]
+    fn defects_and_edge_weights_give_both_halves_of_a_bond_one_stiffness() {
+        // The grid holds one stiffness per bond, written by both halves' `set_stiffness`.
+        let mut scene = crate::scene::from_str(crate::cli::DEFAULT_SCENE).unwrap();
+        if let crate::scene::Body::Disk {
+            nodes_per_diameter, ..
+        } = &mut scene.body
+        {
+            *nodes_per_diameter = 64;
+        }
+        scene.material.edge_weights = crate::scene::EdgeWeights::Linear;
+        let sim = crate::sim::Sim::from_scene(&scene).unwrap();
+        let bonds = sim.body().1;
+        assert!(bonds.stiffness.iter().any(|&k| k != bonds.stiffness[0]));
+        assert!(bonds.stiffness_is_symmetric());
     }
 }
