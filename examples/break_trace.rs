@@ -24,7 +24,10 @@ fn main() -> anyhow::Result<()> {
         let rec = sim.world.resource::<Recorder>();
         let (force, peak) = (rec.last_force, rec.peak_force);
         let mut q = sim.world.query::<&SpeedProgram>();
-        let v = q.iter(&sim.world).next().map_or(0.0, |p| 2.0 * p.speed(sim.clock().time));
+        let v = q
+            .iter(&sim.world)
+            .next()
+            .map_or(0.0, |p| 2.0 * p.speed(sim.clock().time));
         println!(
             "{:7} broke {:6} in {:4} steps  force {:.4e} peak {:.4e}  speed {:.3}",
             sim.clock().step,

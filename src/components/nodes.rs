@@ -17,6 +17,9 @@ pub struct Nodes {
     pub force: Vec<Vector>,
     /// Mass (kg per unit thickness).
     pub mass: Vec<Real>,
+    /// The largest `|v|²` the last second half-kick left (NaN if a velocity is not finite): what
+    /// the blow-up check reads instead of a pass of its own.
+    pub max_speed2: Real,
 }
 
 impl Nodes {
@@ -29,6 +32,7 @@ impl Nodes {
             vel: vec![Vector::ZERO; n],
             force: vec![Vector::ZERO; n],
             mass: vec![mass; n],
+            max_speed2: 0.0,
         }
     }
     /// Number of nodes.

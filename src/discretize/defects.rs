@@ -146,11 +146,16 @@ pub fn apply_defects(
                 let u = u as usize;
                 for b in bonds.row(u) {
                     let v = bonds.neighbor[b] as usize;
-                    if segments_cross(nodes.ref_pos[u], nodes.ref_pos[v], s.a, s.b) {
+                    // Each bond is tested once, from its lower end, and both halves get the
+                    // result: the crossing test's rounding cannot give them two stiffnesses.
+                    if u < v && segments_cross(nodes.ref_pos[u], nodes.ref_pos[v], s.a, s.b) {
+                        let back = bonds.row(v).start
+                            + bonds.neighbor[bonds.row(v)]
+                                .binary_search(&(u as u32))
+                                .expect("bonds are symmetric");
                         ratio[b] = ratio[b].min(s.modulus_ratio);
-                        if u < v {
-                            count += 1;
-                        }
+                        ratio[back] = ratio[back].min(s.modulus_ratio);
+                        count += 1;
                     }
                 }
             }

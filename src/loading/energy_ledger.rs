@@ -38,7 +38,7 @@ pub struct EnergyLedger {
     /// Per plate: its entity, the last normal and tangential contact force of each node.
     prev_contact: Vec<(Entity, Vec<Vector>, Vec<Vector>)>,
     scratch: Vec<Vector>,
-    chunks: Vec<PlateForce>,
+    chunks: Vec<[PlateForce; crate::systems::contact::PLATES_PER_PASS]>,
 }
 
 /// What a checkpoint keeps of an [`EnergyLedger`]: its totals and the last step's forces and

@@ -227,7 +227,8 @@ pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpe
             program.on_first_break = on_first_break;
             if let Some(v) = between {
                 program.between = 0.5 * v;
-                program.intense_breaks = (intense * speed.diametral_cut as f64).ceil().max(1.0) as u64;
+                program.intense_breaks =
+                    (intense * speed.diametral_cut as f64).ceil().max(1.0) as u64;
                 program.window = speed.transit_time;
                 program.final_at_force = final_at_load * speed.splitting_load;
             }

@@ -83,7 +83,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     }
     // The grid holds one stiffness per bond: defects and edge weights must treat both halves
     // alike.
-    debug_assert!(bonds.stiffness_is_symmetric(), "asymmetric bond stiffness");
+    assert!(bonds.stiffness_is_symmetric(), "asymmetric bond stiffness");
     if theta != 0.0 {
         for x in &mut nodes.ref_pos {
             *x = rotate(*x, cs);

@@ -11,6 +11,9 @@ use crate::math::{Real, Vector};
 /// order, so the reaction does not depend on the thread count.
 const CONTACT_CHUNK: usize = 4096;
 
+/// Plates one contact pass handles: more are taken in groups of this many.
+pub const PLATES_PER_PASS: usize = 4;
+
 /// Adds the contact forces of `plate` to the nodes that touch it and returns the reaction.
 ///
 /// A node is a disk of radius `law.radius` (half the spacing), or `radii[i]` where the body has
@@ -25,24 +28,63 @@ pub fn plate_contact(
     law: &ContactLaw,
     radii: Option<&[Real]>,
     plate: &Plate,
-    scratch: &mut Vec<PlateForce>,
+    scratch: &mut Vec<[PlateForce; PLATES_PER_PASS]>,
 ) -> PlateForce {
-    pos.par_chunks(CONTACT_CHUNK)
-        .zip(vel.par_chunks(CONTACT_CHUNK))
-        .zip(force.par_chunks_mut(CONTACT_CHUNK))
-        .enumerate()
-        .map(|(c, ((p, v), f))| {
-            let r = radii.map(|r| &r[c * CONTACT_CHUNK..c * CONTACT_CHUNK + p.len()]);
-            contact_chunk(p, v, f, law, r, plate)
-        })
-        .collect_into_vec(scratch);
-    scratch
-        .iter()
-        .fold(PlateForce::default(), |a, r| PlateForce {
-            normal: a.normal + r.normal,
-            tangential: a.tangential + r.tangential,
-            contacts: a.contacts + r.contacts,
-        })
+    let mut out = [PlateForce::default()];
+    plates_contact(
+        pos,
+        vel,
+        force,
+        law,
+        radii,
+        std::slice::from_ref(plate),
+        &mut out,
+        scratch,
+    );
+    out[0]
+}
+
+/// [`plate_contact`] for several plates in one pass over the nodes (up to [`PLATES_PER_PASS`]
+/// at a time): each node adds the plates' forces in the order of `plates`, as one pass per plate
+/// would, and `out[p]` gets plate `p`'s reaction.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the kernel's inputs are the body's slices, the law, the plates and the outputs"
+)]
+pub fn plates_contact(
+    pos: &[Vector],
+    vel: &[Vector],
+    force: &mut [Vector],
+    law: &ContactLaw,
+    radii: Option<&[Real]>,
+    plates: &[Plate],
+    out: &mut [PlateForce],
+    scratch: &mut Vec<[PlateForce; PLATES_PER_PASS]>,
+) {
+    assert_eq!(plates.len(), out.len());
+    for (group, out) in plates
+        .chunks(PLATES_PER_PASS)
+        .zip(out.chunks_mut(PLATES_PER_PASS))
+    {
+        pos.par_chunks(CONTACT_CHUNK)
+            .zip(vel.par_chunks(CONTACT_CHUNK))
+            .zip(force.par_chunks_mut(CONTACT_CHUNK))
+            .enumerate()
+            .map(|(c, ((p, v), f))| {
+                let r = radii.map(|r| &r[c * CONTACT_CHUNK..c * CONTACT_CHUNK + p.len()]);
+                contact_chunk(p, v, f, law, r, group)
+            })
+            .collect_into_vec(scratch);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = scratch
+                .iter()
+                .fold(PlateForce::default(), |a, r| PlateForce {
+                    normal: a.normal + r[k].normal,
+                    tangential: a.tangential + r[k].tangential,
+                    contacts: a.contacts + r[k].contacts,
+                });
+        }
+    }
 }
 
 fn contact_chunk(
@@ -51,44 +93,52 @@ fn contact_chunk(
     force: &mut [Vector],
     law: &ContactLaw,
     radii: Option<&[Real]>,
-    plate: &Plate,
-) -> PlateForce {
-    let n = plate.normal;
-    let t = n.perp();
-    let mut out = PlateForce::default();
+    plates: &[Plate],
+) -> [PlateForce; PLATES_PER_PASS] {
+    let mut out = [PlateForce::default(); PLATES_PER_PASS];
     for i in 0..pos.len() {
         let radius = radii.map_or(law.radius, |r| r[i]);
-        let overlap = radius - (pos[i] - plate.point).dot(n);
-        if overlap <= 0.0 {
-            continue;
+        for (plate, out) in plates.iter().zip(&mut out) {
+            let n = plate.normal;
+            let overlap = radius - (pos[i] - plate.point).dot(n);
+            if overlap <= 0.0 {
+                continue;
+            }
+            let t = n.perp();
+            let fn_ = law.stiffness * overlap;
+            let vt = (vel[i] - plate.velocity).dot(t);
+            let ft = -(law.viscosity * vt.abs()).min(law.friction * fn_) * vt.signum();
+            force[i] += n * fn_ + t * ft;
+            out.normal += fn_;
+            out.tangential -= ft;
+            out.contacts += 1;
         }
-        let fn_ = law.stiffness * overlap;
-        let vt = (vel[i] - plate.velocity).dot(t);
-        let ft = -(law.viscosity * vt.abs()).min(law.friction * fn_) * vt.signum();
-        force[i] += n * fn_ + t * ft;
-        out.normal += fn_;
-        out.tangential -= ft;
-        out.contacts += 1;
     }
     out
 }
 
-/// Applies every plate's contact to every body and stores each plate's reaction.
+/// Applies every plate's contact to every body, in one pass over each body's nodes, and stores
+/// each plate's reaction.
 pub fn apply_plate_contact(
     mut bodies: Query<(&mut Nodes, &ContactLaw, Option<&ContactRadii>)>,
     mut plates: Query<(&Plate, &mut PlateForce)>,
-    mut scratch: Local<Vec<PlateForce>>,
+    mut scratch: Local<Vec<[PlateForce; PLATES_PER_PASS]>>,
+    mut list: Local<(Vec<Plate>, Vec<PlateForce>)>,
 ) {
-    for (_, mut reaction) in &mut plates {
+    let (list, sums) = &mut *list;
+    list.clear();
+    for (plate, mut reaction) in &mut plates {
         *reaction = PlateForce::default();
+        list.push(*plate);
     }
+    sums.resize(list.len(), PlateForce::default());
     for (mut nodes, law, radii) in &mut bodies {
         let Nodes {
             pos, vel, force, ..
         } = &mut *nodes;
         let radii = radii.map(|r| &r.0[..]);
-        for (plate, mut reaction) in &mut plates {
-            let r = plate_contact(pos, vel, force, law, radii, plate, &mut scratch);
+        plates_contact(pos, vel, force, law, radii, list, sums, &mut scratch);
+        for ((_, mut reaction), r) in plates.iter_mut().zip(sums.iter()) {
             reaction.normal += r.normal;
             reaction.tangential += r.tangential;
             reaction.contacts += r.contacts;
@@ -179,5 +229,45 @@ mod tests {
             &mut Vec::new(),
         );
         assert!((f[0].x + 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn one_pass_over_several_plates_gives_the_bits_of_one_pass_per_plate() {
+        let mut top = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
+        top.velocity = Vector::new(0.3, -0.1);
+        let bottom = Plate::new(Vector::new(0.0, -1.0), Vector::new(0.0, 1.0));
+        let plates = [top, bottom, top, bottom, bottom];
+        // Nodes in a column across both plates, over more than one chunk.
+        let n = 2 * CONTACT_CHUNK + 17;
+        let pos: Vec<Vector> = (0..n)
+            .map(|i| Vector::new(0.01 * i as f64, -1.3 + 2.6 * i as f64 / n as f64))
+            .collect();
+        let vel: Vec<Vector> = (0..n)
+            .map(|i| Vector::new((0.1 * i as f64).sin(), 0.0))
+            .collect();
+        let radii: Vec<Real> = (0..n).map(|i| 0.4 + 0.1 * (i % 3) as f64).collect();
+        let mut scratch = Vec::new();
+        let mut one = vec![Vector::new(1.0, 2.0); n];
+        let mut sums = [PlateForce::default(); 5];
+        plates_contact(
+            &pos,
+            &vel,
+            &mut one,
+            &law(),
+            Some(&radii),
+            &plates,
+            &mut sums,
+            &mut scratch,
+        );
+        let mut each = vec![Vector::new(1.0, 2.0); n];
+        for (p, sum) in plates.iter().zip(&sums) {
+            let r = plate_contact(&pos, &vel, &mut each, &law(), Some(&radii), p, &mut scratch);
+            assert!(r.contacts > 0);
+            assert_eq!(
+                (r.normal, r.tangential, r.contacts),
+                (sum.normal, sum.tangential, sum.contacts)
+            );
+        }
+        assert_eq!(one, each);
     }
 }

@@ -3,8 +3,6 @@
 
 use bevy_ecs::prelude::*;
 
-use rayon::prelude::*;
-
 use crate::components::{Material, Nodes};
 use crate::math::Vector;
 use crate::resources::{Clock, EndCondition, EndReason, FailureStats, Recorder, Status};
@@ -55,8 +53,9 @@ pub fn detect_end_of_test(
 pub const RUNAWAY_SPEED_FRACTION: f64 = 0.5;
 
 /// Stops the run when the motion runs away (a node faster than [`RUNAWAY_SPEED_FRACTION`] of the
-/// bar wave speed) or a velocity is not finite. Checked every step: one pass over the
-/// velocities, about 1% of a step.
+/// bar wave speed) or a velocity is not finite. Checked every step from the largest speed the
+/// second half-kick noted ([`Nodes::max_speed2`]); a pass over the velocities only to name the
+/// culprit.
 pub fn detect_blow_up(
     clock: Res<Clock>,
     mut status: ResMut<Status>,
@@ -74,7 +73,7 @@ pub fn detect_blow_up(
             reason = "the negation is what catches NaN"
         )]
         let runaway = |v: &Vector| !(v.length_squared() < limit2);
-        if !nodes.vel.par_iter().with_min_len(4096).any(runaway) {
+        if nodes.max_speed2 < limit2 {
             continue;
         }
         if let Some(i) = nodes.vel.iter().position(runaway) {

@@ -28,14 +28,24 @@ pub fn half_kick_and_drift(
         });
 }
 
-/// `v += f/m·dt/2` for every node.
-pub fn half_kick(vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) {
-    vel.par_iter_mut()
+/// `v += f/m·dt/2` for every node; returns the largest `|v|²` after the kick, or NaN if a
+/// velocity is not finite (a maximum does not depend on the order it is taken in, so neither
+/// does this on the thread count).
+pub fn half_kick(vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) -> Real {
+    let (top, finite) = vel
+        .par_iter_mut()
         .zip(force.par_iter().zip(mass.par_iter()))
         .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|(v, (f, m))| {
-            *v += *f * (0.5 * dt / m);
-        });
+        .fold(
+            || (0.0, true),
+            |(top, finite): (Real, bool), (v, (f, m))| {
+                *v += *f * (0.5 * dt / m);
+                let s = v.length_squared();
+                (top.max(s), finite && s.is_finite())
+            },
+        )
+        .reduce(|| (0.0, true), |a, b| (a.0.max(b.0), a.1 && b.1));
+    if finite { top } else { Real::NAN }
 }
 
 /// First half of the step: half-kick with the previous forces, then drift.
@@ -52,13 +62,17 @@ pub fn kick_and_drift(clock: Res<Clock>, mut bodies: Query<&mut Nodes>) {
     }
 }
 
-/// Second half of the step: half-kick with the new forces.
+/// Second half of the step: half-kick with the new forces, noting the largest speed.
 pub fn kick(clock: Res<Clock>, mut bodies: Query<&mut Nodes>) {
     for mut nodes in &mut bodies {
         let Nodes {
-            vel, force, mass, ..
+            vel,
+            force,
+            mass,
+            max_speed2,
+            ..
         } = &mut *nodes;
-        half_kick(vel, force, mass, clock.dt);
+        *max_speed2 = half_kick(vel, force, mass, clock.dt);
     }
 }
 
