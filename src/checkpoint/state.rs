@@ -265,6 +265,7 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
         b.intact = s.intact;
         b.broken = s.broken;
         b.max_stretch = s.max_stretch;
+        b.top_stretch = Real::INFINITY;
         b.grid.k = s.grid_k;
     }
     let mut q = world.query::<(

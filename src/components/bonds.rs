@@ -32,6 +32,9 @@ pub struct Bonds {
     pub class_inv_len: Vec<Real>,
     /// Largest stretch of each node's intact bonds in the last force pass (what failure scans).
     pub max_stretch: Vec<Real>,
+    /// The largest of `max_stretch`, from the same pass (`+∞` when unknown, as before the first
+    /// pass): failure skips its scan when this is below the critical stretch.
+    pub top_stretch: Real,
     /// Broken bonds per node (the damage numerator).
     pub broken: Vec<u32>,
 }

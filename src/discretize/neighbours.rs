@@ -181,6 +181,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         len_class,
         class_inv_len: lengths.iter().map(|l| 1.0 / l).collect(),
         max_stretch: vec![0.0; n],
+        top_stretch: f64::INFINITY,
         broken: vec![0; n],
     }
 }

@@ -4,7 +4,6 @@
 //! heal.
 
 use bevy_ecs::prelude::*;
-use rayon::prelude::*;
 
 use crate::components::{Bonds, Material, Nodes, Particle};
 use crate::math::{Real, Vector};
@@ -18,13 +17,8 @@ pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
     // The force loop's max stretch may be computed in f32: scan a little below s0, then decide
     // in f64 from the positions.
     let filter = s0 * (1.0 - 1e-4);
-    // Most steps break nothing: a parallel scan says so without the serial loop.
-    if !bonds
-        .max_stretch
-        .par_iter()
-        .with_min_len(4096)
-        .any(|&s| s > filter)
-    {
+    // Most steps break nothing: the force pass's largest stretch says so without a scan.
+    if bonds.top_stretch <= filter {
         return 0;
     }
     for i in 0..pos.len() {

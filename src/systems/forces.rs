@@ -36,12 +36,14 @@ const TINY_LENGTH32: f32 = 1e-30;
 /// order of each cell's additions is fixed by the grid and `BLOCK_ROWS`, whatever the thread
 /// count. That order is not the CSR row order, so the sums agree with [`bond_forces_csr`] to
 /// rounding, not bit for bit (each bond's force is the same bits as there).
+///
+/// Returns the largest of `max_stretch` (a maximum: the same whatever the thread count).
 pub fn bond_forces(
     pos: &[Vector],
     grid: &mut StencilBonds,
     force: &mut [Vector],
     max_stretch: &mut [Real],
-) {
+) -> Real {
     match grid.precision {
         Precision::F64 => bond_forces_f64(pos, grid, force, max_stretch),
         Precision::F32 => bond_forces_f32(pos, grid, force, max_stretch),
@@ -112,7 +114,7 @@ pub fn bond_forces_f64(
     grid: &mut StencilBonds,
     force: &mut [Vector],
     max_stretch: &mut [Real],
-) {
+) -> Real {
     let n = pos.len();
     assert_eq!(force.len(), n);
     assert_eq!(max_stretch.len(), n);
@@ -135,22 +137,23 @@ pub fn bond_forces_f64(
         ..
     } = grid;
     let (w, rows, pad) = (*width, *rows, *pad);
+    // Positions in, and the sums of the cells that hold nodes cleared, in one pass by rows. The
+    // other cells' sums are never read (their bonds have k = 0 and add only zeros to them).
     x.par_chunks_mut(w)
         .zip(y.par_chunks_mut(w))
+        .zip(fx.par_chunks_mut(w))
+        .zip(fy.par_chunks_mut(w).zip(smax.par_chunks_mut(w)))
         .enumerate()
-        .for_each(|(r, (xr, yr))| {
+        .for_each(|(r, (((xr, yr), fxr), (fyr, smr)))| {
             for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
                 let q = cell_of_node[n] as usize - r * w;
                 xr[q] = pos[n].x;
                 yr[q] = pos[n].y;
             }
-        });
-    fx.par_iter_mut()
-        .zip(fy.par_iter_mut())
-        .zip(smax.par_iter_mut())
-        .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|((a, b), c)| {
-            (*a, *b, *c) = (0.0, 0.0, Real::NEG_INFINITY);
+            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
+            fxr[a..b].fill(0.0);
+            fyr[a..b].fill(0.0);
+            smr[a..b].fill(Real::NEG_INFINITY);
         });
     let grid = Grid64 {
         width: w,
@@ -175,11 +178,16 @@ pub fn bond_forces_f64(
         .zip(max_stretch.par_iter_mut())
         .zip(cell_of_node.par_iter())
         .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|((f, s), &c)| {
-            let c = c as usize;
-            *f = Vector::new(fx[c], fy[c]);
-            *s = smax[c];
-        });
+        .fold(
+            || Real::NEG_INFINITY,
+            |top, ((f, s), &c)| {
+                let c = c as usize;
+                *f = Vector::new(fx[c], fy[c]);
+                *s = smax[c];
+                top.max(*s)
+            },
+        )
+        .reduce(|| Real::NEG_INFINITY, Real::max)
 }
 
 /// The grid's inputs to the `f64` loop.
@@ -277,7 +285,7 @@ pub fn bond_forces_f32(
     grid: &mut StencilBonds,
     force: &mut [Vector],
     max_stretch: &mut [Real],
-) {
+) -> Real {
     let n = pos.len();
     assert_eq!(force.len(), n);
     assert_eq!(max_stretch.len(), n);
@@ -300,23 +308,23 @@ pub fn bond_forces_f32(
     } = grid;
     let (w, rows, pad) = (*width, *rows, *pad);
     let [ux, uy, fx, fy, smax] = scratch32;
+    // As in the f64 loop: displacements in and node cells' sums cleared, in one pass by rows.
     ux.par_chunks_mut(w)
         .zip(uy.par_chunks_mut(w))
+        .zip(fx.par_chunks_mut(w))
+        .zip(fy.par_chunks_mut(w).zip(smax.par_chunks_mut(w)))
         .enumerate()
-        .for_each(|(r, (uxr, uyr))| {
+        .for_each(|(r, (((uxr, uyr), fxr), (fyr, smr)))| {
             for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
                 let c = cell_of_node[n] as usize;
                 let q = c - r * w;
                 uxr[q] = (pos[n].x - x0[c]) as f32;
                 uyr[q] = (pos[n].y - y0[c]) as f32;
             }
-        });
-    fx.par_iter_mut()
-        .zip(fy.par_iter_mut())
-        .zip(smax.par_iter_mut())
-        .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|((a, b), c)| {
-            (*a, *b, *c) = (0.0, 0.0, f32::NEG_INFINITY);
+            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
+            fxr[a..b].fill(0.0);
+            fyr[a..b].fill(0.0);
+            smr[a..b].fill(f32::NEG_INFINITY);
         });
     let grid = Grid32 {
         width: w,
@@ -342,11 +350,16 @@ pub fn bond_forces_f32(
         .zip(max_stretch.par_iter_mut())
         .zip(cell_of_node.par_iter())
         .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|((f, s), &c)| {
-            let c = c as usize;
-            *f = Vector::new(Real::from(fx[c]), Real::from(fy[c]));
-            *s = Real::from(smax[c]);
-        });
+        .fold(
+            || Real::NEG_INFINITY,
+            |top, ((f, s), &c)| {
+                let c = c as usize;
+                *f = Vector::new(Real::from(fx[c]), Real::from(fy[c]));
+                *s = Real::from(smax[c]);
+                top.max(*s)
+            },
+        )
+        .reduce(|| Real::NEG_INFINITY, Real::max)
 }
 
 /// The grid's inputs to the `f32` loop.
@@ -489,9 +502,12 @@ pub fn accumulate_bond_forces(mut bodies: Query<(&mut Nodes, &mut Bonds)>) {
     for (mut nodes, mut bonds) in &mut bodies {
         let Nodes { pos, force, .. } = &mut *nodes;
         let Bonds {
-            grid, max_stretch, ..
+            grid,
+            max_stretch,
+            top_stretch,
+            ..
         } = &mut *bonds;
-        bond_forces(pos, grid, force, max_stretch);
+        *top_stretch = bond_forces(pos, grid, force, max_stretch);
     }
 }
 
