@@ -10,8 +10,16 @@ use perigrain::prelude::*;
 use perigrain::systems::forces::{bond_forces, bond_forces_csr};
 
 fn reference() -> Sim {
-    let scene =
+    let mut scene =
         perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE).expect("default scene is valid");
+    // The plates close at a constant 0.5 m/s: criterion takes thousands of steps from one state,
+    // and with the default's 8 m/s approach they would run the test into fracture, where each
+    // step's cost depends on how far it got. Over 5 000 steps this closes the plates by 17 µm,
+    // an elastic state in which bonds carry stretch but none breaks.
+    scene.loading = perigrain::scene::Loading::Brazilian {
+        plate_speed: 0.5,
+        approach: perigrain::scene::Approach::Constant,
+    };
     let mut sim = Sim::from_scene(&scene).expect("default scene builds");
     // Load the disk a little so bonds carry stretch, as in a real test.
     sim.run_steps(200);

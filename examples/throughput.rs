@@ -22,16 +22,18 @@ const WARM_UP_STEPS: u64 = 200;
 struct Args {
     threads: usize,
     steps: u64,
+    scene: Option<std::path::PathBuf>,
 }
 
 fn usage() -> &'static str {
-    "usage: throughput [--threads N] [--steps S]   (defaults: all cores, 400 steps)"
+    "usage: throughput [--threads N] [--steps S] [--scene PATH]   (defaults: all cores, 400 steps, the default scene)"
 }
 
 fn parse_args() -> Result<Args> {
     let mut args = Args {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         steps: 400,
+        scene: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -58,6 +60,7 @@ fn parse_args() -> Result<Args> {
                     .parse()
                     .context("--steps must be a non-negative integer")?;
             }
+            "--scene" => args.scene = Some(value("--scene")?.into()),
             "-h" | "--help" => {
                 println!("{}", usage());
                 std::process::exit(0);
@@ -80,9 +83,8 @@ fn main() -> Result<()> {
         .num_threads(args.threads)
         .build()?;
     pool.install(|| -> Result<()> {
-        let scene = perigrain::scene::from_str(perigrain::cli::DEFAULT_SCENE)
-            .context("the default scene does not parse")?;
-        let mut sim = Sim::from_scene(&scene).context("the default scene does not build")?;
+        let scene = perigrain::cli::load_scene(args.scene.as_deref())?;
+        let mut sim = Sim::from_scene(&scene).context("the scene does not build")?;
         sim.run_steps(WARM_UP_STEPS);
         if let Some(reason) = sim.ended() {
             bail!("the test ended during warm-up ({reason:?})");

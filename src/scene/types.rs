@@ -436,8 +436,9 @@ pub enum Approach {
         between: Option<f64>,
         /// With `between`: the bonds broken within one transit time `D/c`, as a fraction of
         /// those a crack across the diameter cuts, that slow the plates down to `plate_speed`
-        /// for good (default 0.04: the stable growth at defects breaks under 1% per transit, the
-        /// growth that leads to the peak 5% and more, a running crack over 30%).
+        /// for good (default 0.015: at 2 m/s the sparse breaking at defects stays under about
+        /// 1% per transit, the growth that leads to the peak runs at 1.5–5%, a running crack
+        /// at over 30%; README § Fewer steps measures 0.04 and 0.025 too).
         #[serde(default = "default_intense")]
         intense: f64,
         /// With `between`: the fraction of the defect-free splitting load estimate at which the
@@ -458,7 +459,7 @@ fn default_final_at_load() -> f64 {
 }
 
 fn default_intense() -> f64 {
-    0.04
+    0.015
 }
 
 fn default_slow_at_load() -> f64 {
