@@ -67,7 +67,7 @@ pub fn detect_blow_up(
     for (nodes, material) in &bodies {
         let limit2 = RUNAWAY_SPEED_FRACTION * RUNAWAY_SPEED_FRACTION * material.youngs_modulus
             / material.density;
-        // `!(v² < limit²)` is also true for NaN. A parallel scan, then the first culprit in order.
+        // `!(v² < limit²)` is also true for NaN. The kick's largest speed, then the first culprit.
         #[allow(
             clippy::neg_cmp_op_on_partial_ord,
             reason = "the negation is what catches NaN"
