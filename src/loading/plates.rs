@@ -25,9 +25,8 @@ impl SimPlugin for PlatesPlugin {
 /// A plate whose speed follows [`Approach::Fast`]: from rest up to `fast`; at the first broken bond
 /// or once the measured force has reached `slow_at_force`, down to `between`; and down to `slow`
 /// for good once the force has reached `final_at_force` or the bonds broken within the last
-/// `window` reach `intense_breaks`. Each change
-/// of speed is a half-cosine over `ramp`, from the speed of the moment. The speed is along
-/// `direction`.
+/// `window` reach `intense_breaks` (in any stage). Each change of speed is a half-cosine over
+/// `ramp`, from the speed of the moment. The speed is along `direction`.
 #[derive(Component, Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SpeedProgram {
     /// Unit direction of motion.
