@@ -67,15 +67,7 @@ fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
     let mut scene = common::ok_scene(SCENE);
     scene.loading = perigrain::scene::Loading::Brazilian {
         plate_speed: 1.0,
-        approach: perigrain::scene::Approach::Fast {
-            speed: 4.0,
-            ramp: 5.0,
-            slow_at_load: 0.5,
-            on_first_break: true,
-            between: None,
-            intense: 0.04,
-            final_at_load: 0.75,
-        },
+        approach: perigrain::scene::Approach::fast(4.0, 5.0),
     };
     // Measured: the first bond breaks at step 445 (the slow-down starts there and lasts about 250
     // steps), the peak is at 1 125: a stop during the ramp-up, one during the slow-down, one after.

@@ -74,15 +74,7 @@ fn fast_approach_follows_its_program() {
     let scene = with_approach(
         ok_scene("small_defective.ron"),
         1.0,
-        Approach::Fast {
-            speed: 8.0,
-            ramp: 5.0,
-            slow_at_load: 0.5,
-            on_first_break: true,
-            between: None,
-            intense: 0.04,
-            final_at_load: 0.75,
-        },
+        Approach::fast(8.0, 5.0),
     );
     let mut sim = Sim::from_scene(&scene).unwrap();
     let ramp = 5.0 * sim.derived().transit_time;
@@ -127,19 +119,7 @@ fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
         (r.peak_force, sim.clock().step)
     };
     let (slow, slow_steps) = run(&with_approach(base.clone(), 1.0, Approach::Constant));
-    let (fast, fast_steps) = run(&with_approach(
-        base,
-        1.0,
-        Approach::Fast {
-            speed: 4.0,
-            ramp: 5.0,
-            slow_at_load: 0.5,
-            on_first_break: true,
-            between: None,
-            intense: 0.04,
-            final_at_load: 0.75,
-        },
-    ));
+    let (fast, fast_steps) = run(&with_approach(base, 1.0, Approach::fast(4.0, 5.0)));
     let change = (fast - slow).abs() / slow;
     eprintln!("peak {slow:.1} → {fast:.1} N/m ({change:.4}), steps {slow_steps} → {fast_steps}");
     assert!(change < 0.02, "peak changed by {change}");
@@ -151,19 +131,7 @@ fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
 
 #[test]
 fn an_approach_slower_than_the_plate_speed_is_refused() {
-    let scene = with_approach(
-        ok_scene("small_intact.ron"),
-        2.0,
-        Approach::Fast {
-            speed: 1.0,
-            ramp: 5.0,
-            slow_at_load: 0.5,
-            on_first_break: true,
-            between: None,
-            intense: 0.04,
-            final_at_load: 0.75,
-        },
-    );
+    let scene = with_approach(ok_scene("small_intact.ron"), 2.0, Approach::fast(1.0, 5.0));
     let e = scene.validate().unwrap_err().to_string();
     assert!(e.contains("approach.Fast.speed"), "{e}");
     assert!(e.contains("at least the plate speed"), "{e}");
@@ -172,15 +140,7 @@ fn an_approach_slower_than_the_plate_speed_is_refused() {
 #[test]
 fn scenes_that_cannot_be_quasi_static_are_warned_about() {
     let warnings = |s: &Scene| perigrain::scene::warnings(s, Sim::from_scene(s).unwrap().derived());
-    let fast = |speed: f64| Approach::Fast {
-        speed,
-        ramp: 5.0,
-        slow_at_load: 0.5,
-        on_first_break: true,
-        between: None,
-        intense: 0.04,
-        final_at_load: 0.75,
-    };
+    let fast = |speed: f64| Approach::fast(speed, 5.0);
     let small = ok_scene("small_defective.ron");
     // The 48-node disk: an 8 m/s approach peaks 6% high (its slow-down covers about a third of
     // the estimated travel), 4 m/s does not (measured, above).
@@ -197,19 +157,18 @@ fn scenes_that_cannot_be_quasi_static_are_warned_about() {
 
 #[test]
 fn without_the_first_break_trigger_the_approach_holds_until_the_load_threshold() {
-    let scene = with_approach(
-        ok_scene("small_defective.ron"),
-        1.0,
-        Approach::Fast {
-            speed: 4.0,
-            ramp: 5.0,
-            slow_at_load: 0.3,
-            on_first_break: false,
-            between: None,
-            intense: 0.04,
-            final_at_load: 0.75,
-        },
-    );
+    let scene = with_approach(ok_scene("small_defective.ron"), 1.0, {
+        let mut a = Approach::fast(4.0, 5.0);
+        if let Approach::Fast {
+            slow_at_load,
+            on_first_break,
+            ..
+        } = &mut a
+        {
+            (*slow_at_load, *on_first_break) = (0.3, false);
+        }
+        a
+    });
     let mut sim = Sim::from_scene(&scene).unwrap();
     let threshold = 0.3 * sim.derived().splitting_load;
     while sim.world.resource::<FailureStats>().broken_total == 0 && sim.ended().is_none() {

@@ -454,6 +454,23 @@ fn default_ramp_transits() -> f64 {
     5.0
 }
 
+impl Approach {
+    /// `Fast` at `speed` with `ramp` transit times and every other field at its default: two
+    /// stages, slowing down to the plate speed at the first broken bond or half the splitting
+    /// estimate.
+    pub fn fast(speed: f64, ramp: f64) -> Approach {
+        Approach::Fast {
+            speed,
+            ramp,
+            slow_at_load: default_slow_at_load(),
+            on_first_break: default_on_first_break(),
+            between: None,
+            intense: default_intense(),
+            final_at_load: default_final_at_load(),
+        }
+    }
+}
+
 fn default_final_at_load() -> f64 {
     0.75
 }

@@ -172,7 +172,16 @@ pub fn bond_forces_f64(
     two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
         block_forces(&grid, r0, base, acc, wide);
     });
-    let (fx, fy, smax): (&[Real], &[Real], &[Real]) = (fx, fy, smax);
+    gather(cell_of_node, [fx, fy, smax], force, max_stretch)
+}
+
+/// Copies each node's cell sums back (`force`, `max_stretch`) and returns the largest stretch.
+fn gather<T: Copy + Sync + Into<Real>>(
+    cell_of_node: &[u32],
+    [fx, fy, smax]: [&[T]; 3],
+    force: &mut [Vector],
+    max_stretch: &mut [Real],
+) -> Real {
     force
         .par_iter_mut()
         .zip(max_stretch.par_iter_mut())
@@ -182,8 +191,8 @@ pub fn bond_forces_f64(
             || Real::NEG_INFINITY,
             |top, ((f, s), &c)| {
                 let c = c as usize;
-                *f = Vector::new(fx[c], fy[c]);
-                *s = smax[c];
+                *f = Vector::new(fx[c].into(), fy[c].into());
+                *s = smax[c].into();
                 top.max(*s)
             },
         )
@@ -344,22 +353,7 @@ pub fn bond_forces_f32(
     two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
         block_forces32(&grid, r0, base, acc, wide);
     });
-    let (fx, fy, smax): (&[f32], &[f32], &[f32]) = (fx, fy, smax);
-    force
-        .par_iter_mut()
-        .zip(max_stretch.par_iter_mut())
-        .zip(cell_of_node.par_iter())
-        .with_min_len(MIN_NODES_PER_TASK)
-        .fold(
-            || Real::NEG_INFINITY,
-            |top, ((f, s), &c)| {
-                let c = c as usize;
-                *f = Vector::new(Real::from(fx[c]), Real::from(fy[c]));
-                *s = Real::from(smax[c]);
-                top.max(*s)
-            },
-        )
-        .reduce(|| Real::NEG_INFINITY, Real::max)
+    gather(cell_of_node, [fx, fy, smax], force, max_stretch)
 }
 
 /// The grid's inputs to the `f32` loop.
