@@ -69,9 +69,10 @@ fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
         plate_speed: 1.0,
         approach: perigrain::scene::Approach::fast(4.0, 5.0),
     };
-    // Measured: the first bond breaks at step 445 (the slow-down starts there and lasts about 250
-    // steps), the peak is at 1 125: a stop during the ramp-up, one during the slow-down, one after.
-    resumed_runs_match_the_straight_run(&scene, [200, 500, 900]);
+    // Measured: the first bond breaks near step 310 (the slow-down starts there and lasts about
+    // 170 steps), the peak is near 790: a stop during the ramp-up, one during the slow-down, one
+    // after.
+    resumed_runs_match_the_straight_run(&scene, [200, 400, 650]);
 }
 
 #[test]
@@ -89,10 +90,10 @@ fn a_three_speed_approach_resumes_with_its_window_of_recent_breaks() {
             final_at_load: 0.75,
         },
     };
-    // Measured: the first bonds break near step 390, the between speed holds from about 480, the
-    // final slow-down starts near 740: a stop at the between speed, one in the final slow-down,
-    // one after.
-    resumed_runs_match_the_straight_run(&scene, [500, 800, 1_000]);
+    // Measured: the first bonds break near step 265, the between speed holds from about 325, the
+    // final slow-down runs from about 495 to 570, the peak is near 670: a stop at the between
+    // speed, one in the final slow-down, one after.
+    resumed_runs_match_the_straight_run(&scene, [400, 530, 620]);
 }
 
 fn resumed_runs_match_the_straight_run<const N: usize>(scene: &Scene, stops: [u64; N]) {
@@ -387,13 +388,13 @@ fn the_cli_refuses_bad_checkpoints_with_exit_status_2() {
 #[test]
 fn impact_and_shear_runs_resume_with_the_bits_of_a_straight_run() {
     // The impact's energy ledger, end-of-test window and history and the shear servo's phase are
-    // loader state that lives from step to step: the impact at 20 m/s breaks its first bonds at
-    // step 18 and peaks at step 180 (stops during the contact, while the debris flies, and late),
-    // the shear test confines, then shears (a stop in each phase).
+    // loader state that lives from step to step: the impact at 20 m/s breaks its first bonds near
+    // step 12, peaks near step 125 and ends at 1 044 (stops during the contact, while the debris
+    // flies, and late), the shear test confines, then shears (a stop in each phase).
     let mut impact = common::ok_scene("impact_small.ron");
     if let perigrain::scene::Loading::Impact { speed, .. } = &mut impact.loading {
         *speed = 20.0;
     }
-    resumed_runs_match_the_straight_run(&impact, [100, 400, 1_200]);
-    resumed_runs_match_the_straight_run(&common::ok_scene("shear_small.ron"), [200, 1_500]);
+    resumed_runs_match_the_straight_run(&impact, [70, 270, 820]);
+    resumed_runs_match_the_straight_run(&common::ok_scene("shear_small.ron"), [140, 1_030]);
 }

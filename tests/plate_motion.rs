@@ -46,7 +46,9 @@ fn plates_close_symmetrically_and_the_disk_does_not_translate() {
     // Closing speed 1 m/s, half of it at each plate, towards each other.
     assert_eq!(top, Vector::new(0.0, -0.5));
     assert_eq!(bottom, Vector::new(0.0, 0.5));
-    sim.run_steps(2000);
+    // 700 steps: loaded, before the first bond breaks (before step 900; the test ends at 1 502).
+    sim.run_steps(700);
+    assert_eq!(sim.world.resource::<FailureStats>().broken_total, 0);
     let (nodes, _) = sim.body();
     let mass: f64 = nodes.mass.iter().sum();
     let momentum = nodes
@@ -105,24 +107,33 @@ fn fast_approach_follows_its_program() {
 
 #[test]
 fn fast_approach_keeps_the_peak_force_of_the_slow_test() {
-    // The defective small disk at 48 nodes per diameter, loaded at 1 m/s throughout or with a
-    // 4 m/s approach (measured: 0.7% and 0.60× the steps). Each speed change lasts 5 transit
-    // times; at this size the peak comes after only ~50 transits, so an 8 m/s approach is still
-    // slowing down when the disk fails (+6%): the approach must end well before the peak
-    // (README § Fewer steps). Limit 2%, twice the measured change.
-    let mut base = ok_scene("small_defective.ron");
-    base.stop.max_steps = 100_000;
+    // The defective small disk at 48 nodes per diameter, eight particles (seeds 1–8), each loaded
+    // at 1 m/s throughout and with a 4 m/s approach. Each speed change lasts 5 transit times; at
+    // this size the peak comes after only ~50 transits, so an 8 m/s approach is still slowing
+    // down when the disk fails (+6%): the approach must end well before the peak (README § Fewer
+    // steps). One particle's peak moves by up to 3.5% between any two loadings (fracture is
+    // path-dependent; measured sd 1.9%), so the limit is on the mean: measured +0.4% ± 0.7%
+    // (s.e.), limit 2% (three standard errors); each particle within 5%.
     let run = |s: &Scene| {
         let mut sim = Sim::from_scene(s).unwrap();
         sim.run();
         let r = sim.results();
         (r.peak_force, sim.clock().step)
     };
-    let (slow, slow_steps) = run(&with_approach(base.clone(), 1.0, Approach::Constant));
-    let (fast, fast_steps) = run(&with_approach(base, 1.0, Approach::fast(4.0, 5.0)));
-    let change = (fast - slow).abs() / slow;
-    eprintln!("peak {slow:.1} → {fast:.1} N/m ({change:.4}), steps {slow_steps} → {fast_steps}");
-    assert!(change < 0.02, "peak changed by {change}");
+    let (mut changes, mut slow_steps, mut fast_steps) = (Vec::new(), 0, 0);
+    for seed in 1..=8 {
+        let mut base = ok_scene("small_defective.ron");
+        base.stop.max_steps = 100_000;
+        base.seed = seed;
+        let (slow, s_steps) = run(&with_approach(base.clone(), 1.0, Approach::Constant));
+        let (fast, f_steps) = run(&with_approach(base, 1.0, Approach::fast(4.0, 5.0)));
+        changes.push((fast - slow) / slow);
+        (slow_steps, fast_steps) = (slow_steps + s_steps, fast_steps + f_steps);
+    }
+    let mean = changes.iter().sum::<f64>() / changes.len() as f64;
+    eprintln!("peak changes {changes:.4?}, mean {mean:.4}, steps {slow_steps} → {fast_steps}");
+    assert!(mean.abs() < 0.02, "mean peak change {mean} ({changes:?})");
+    assert!(changes.iter().all(|c| c.abs() < 0.05), "{changes:?}");
     assert!(
         (fast_steps as f64) < 0.75 * slow_steps as f64,
         "steps {slow_steps} → {fast_steps}"

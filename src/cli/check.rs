@@ -41,7 +41,10 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         "E s0             {:.6e} Pa",
         scene.material.youngs_modulus * d.critical_stretch
     );
-    println!("dt critical      {:.6e} s", d.dt_critical);
+    println!(
+        "dt critical      {:.6e} s (the grid's limit; Silling–Askari bound {:.6e} s)",
+        d.dt_critical, d.dt_silling_askari
+    );
     println!(
         "dt used          {:.6e} s ({:.3} of critical)",
         d.dt,

@@ -40,8 +40,12 @@ pub struct Derived {
     pub contact_stiffness: f64,
     /// Tangential friction viscosity (kg/s per unit thickness).
     pub friction_viscosity: f64,
-    /// Stability limit of the explicit step (s).
+    /// Stability limit of the explicit step (s): `2/ω_max`, with `ω_max` the highest frequency of
+    /// the grid's bonds ([`lattice_stiffness`]) and contact springs.
     pub dt_critical: f64,
+    /// The Silling–Askari bound `sqrt(2m / (Σ_j k/|ξ_j| + k_c))` (s), which holds for any
+    /// arrangement of bonds and is `1/1.67` of `dt_critical` on the reference grid.
+    pub dt_silling_askari: f64,
     /// The time step used (s).
     pub dt: f64,
     /// Damping coefficient `γ` (1/s), force `−γ·m·v`.
@@ -84,8 +88,9 @@ impl Derived {
         };
         let k = c * dx.powi(4);
         let m = rho * dx * dx;
-        // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|);
-        // the contact spring adds its stiffness to the same diagonal.
+        // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|), a
+        // bound that holds for any arrangement of bonds. Reported for comparison only: the step
+        // uses the grid's own limit, [`lattice_stiffness`] (README § Time step).
         let spring_sum: f64 = stencil
             .iter()
             .map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx))
@@ -93,7 +98,13 @@ impl Derived {
         // A foundation modulus `K = stiffness·E/D` (N/m² per unit thickness): a node's spring is
         // `K·dx`, so the contact arc under a given force does not depend on the resolution.
         let kc = scene.contact.stiffness * e * dx / scene.body.size();
-        let dt_critical = (2.0 * m / (spring_sum + kc)).sqrt();
+        let dt_silling_askari = (2.0 * m / (spring_sum + kc)).sqrt();
+        // Leapfrog is stable while ω_max·dt < 2. A contact spring adds at most `kc` to the largest
+        // eigenvalue of the stiffness.
+        let omega_max2 = (lattice_stiffness(&stencil, hf, scene.material.edge_weights) * k / dx
+            + kc)
+            / m;
+        let dt_critical = 2.0 / omega_max2.sqrt();
         let dt = match scene.time_step {
             TimeStepSpec::Auto { safety } => safety * dt_critical,
             TimeStepSpec::Fixed(dt) => dt,
@@ -141,6 +152,7 @@ impl Derived {
             contact_stiffness: kc,
             friction_viscosity: scene.contact.viscosity * 2.0 * (kc * m).sqrt(),
             dt_critical,
+            dt_silling_askari,
             dt,
             damping: 2.0 * scene.damping.ratio * omega0,
             transit_time: diameter / wave,
@@ -208,6 +220,70 @@ pub fn edge_weight(length: f64, horizon_factor: f64, weights: EdgeWeights) -> f6
     }
 }
 
+/// The largest eigenvalue of a square grid's bond stiffness, in units of `k/dx` (`k` the stiffness
+/// of an undamaged bond): `max_q λ_max(D(q))` over the Brillouin zone, with the dynamical matrix
+/// `D(q) = Σ_j w_j/|ξ_j| · n_j n_jᵀ · (1 − cos q·ξ_j)` of the linearized pair forces
+/// (`|ξ_j|` in spacings, `n_j` the bond's direction, `w_j` its edge weight).
+///
+/// It bounds every body cut from that grid, not just the infinite one: for displacements `x` of
+/// a body's nodes, `xᵀK_body x` leaves out the bonds to missing nodes and the broken ones, and
+/// weakened bonds only lower it, so `λ_max(K_body) ≤ λ_max(K_grid)`. It is `0.716 Σ_j 1/|ξ_j|` for
+/// the 28-member family at 3.015 spacings, against the `Σ_j 1/|ξ_j|` behind the Silling–Askari
+/// bound (which assumes every bond stretched at once by the worst possible pattern): a limit
+/// `sqrt(2/0.716) = 1.67` times longer. The nearest-neighbour grid (factor 1) gives 4, the
+/// `4K/m` of a mass-spring chain.
+pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: EdgeWeights) -> f64 {
+    let bonds: Vec<[f64; 5]> = stencil
+        .iter()
+        .map(|&(i, j)| {
+            let (x, y) = (f64::from(i), f64::from(j));
+            let l = (x * x + y * y).sqrt();
+            let kappa = edge_weight(l, horizon_factor, weights) / l;
+            [x, y, kappa * x * x / (l * l), kappa * x * y / (l * l), kappa * y * y / (l * l)]
+        })
+        .collect();
+    let eig = |qx: f64, qy: f64| {
+        let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
+        for &[x, y, xx, xy, yy] in &bonds {
+            let w = 1.0 - (qx * x + qy * y).cos();
+            a += w * xx;
+            b += w * xy;
+            d += w * yy;
+        }
+        0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()
+    };
+    // The stencil is symmetric under x → −x and y → −y, so the quarter [0, π]² of the zone holds
+    // every eigenvalue. A coarse scan finds the peak; zooming in on it pins it to 1e-12.
+    let n = 64;
+    let h = PI / f64::from(n);
+    let mut best = (0.0, 0.0, 0.0);
+    for i in 0..=n {
+        for j in 0..=n {
+            let (qx, qy) = (f64::from(i) * h, f64::from(j) * h);
+            let v = eig(qx, qy);
+            if v > best.0 {
+                best = (v, qx, qy);
+            }
+        }
+    }
+    let mut half = h;
+    for _ in 0..40 {
+        let (_, cx, cy) = best;
+        for i in -4..=4 {
+            for j in -4..=4 {
+                let qx = (cx + f64::from(i) * half / 4.0).clamp(0.0, PI);
+                let qy = (cy + f64::from(j) * half / 4.0).clamp(0.0, PI);
+                let v = eig(qx, qy);
+                if v > best.0 {
+                    best = (v, qx, qy);
+                }
+            }
+        }
+        half *= 0.5;
+    }
+    best.0
+}
+
 /// Grid offsets within `horizon_factor` spacings, excluding the node itself, in a fixed order.
 /// A tiny tolerance keeps offsets exactly on the horizon (e.g. `(3, 0)` for factor 3).
 pub fn stencil(horizon_factor: f64) -> Vec<(i32, i32)> {
@@ -243,5 +319,41 @@ mod tests {
         assert!((f.c11_ratio - 1.0371).abs() < 1e-3, "{f:?}");
         assert!((f.youngs_modulus_ratio - 1.0486).abs() < 1e-3, "{f:?}");
         assert!((f.poisson_ratio - 0.3182).abs() < 1e-3, "{f:?}");
+    }
+
+    #[test]
+    fn the_nearest_neighbour_grid_has_the_mass_spring_chain_limit() {
+        // Axial springs k/dx along x and y only: D(q) = diag(2(1 − cos qx), 2(1 − cos qy)),
+        // largest 4 at q = (π, ·), so ω_max = 2·sqrt(k/(dx·m)) as for a chain of masses.
+        let l = lattice_stiffness(&stencil(1.0), 1.0, EdgeWeights::None);
+        assert!((l - 4.0).abs() < 1e-12, "{l}");
+    }
+
+    #[test]
+    fn the_reference_grid_limit_is_the_zone_maximum() {
+        // 0.71592·Σ1/|ξ| (Σ = 15.149 over the 28 bonds), from an independent scan of the zone at
+        // 401² points (numpy); the Silling–Askari bound takes the factor as 1.
+        let st = stencil(3.015);
+        let sum: f64 = st
+            .iter()
+            .map(|&(i, j)| 1.0 / f64::from(i * i + j * j).sqrt())
+            .sum();
+        let l = lattice_stiffness(&st, 3.015, EdgeWeights::None);
+        assert!((l / sum - 0.71592).abs() < 2e-5, "{}", l / sum);
+        // Every sampled wave vector stays at or below it.
+        for i in 0..=50 {
+            for j in 0..=50 {
+                let (qx, qy) = (PI * f64::from(i) / 50.0, PI * f64::from(j) / 50.0);
+                let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
+                for &(x, y) in &st {
+                    let (x, y) = (f64::from(x), f64::from(y));
+                    let l2 = x * x + y * y;
+                    let w = (1.0 - (qx * x + qy * y).cos()) / l2.sqrt();
+                    (a, b, d) = (a + w * x * x / l2, b + w * x * y / l2, d + w * y * y / l2);
+                }
+                let lam = 0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt();
+                assert!(lam <= l * (1.0 + 1e-12), "q = ({qx}, {qy}): {lam} > {l}");
+            }
+        }
     }
 }

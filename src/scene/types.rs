@@ -581,7 +581,7 @@ impl Default for DampingSpec {
 pub enum TimeStepSpec {
     /// `dt = safety × dt_crit`, with `dt_crit` the stability limit of the bonds and contact springs.
     Auto {
-        /// Safety factor in `(0, 1]` (default 0.8).
+        /// Safety factor in `(0, 1]` (default 0.7; README § The model).
         safety: f64,
     },
     /// A fixed `dt` (s); refused if above the stability limit.
@@ -590,7 +590,7 @@ pub enum TimeStepSpec {
 
 impl Default for TimeStepSpec {
     fn default() -> Self {
-        TimeStepSpec::Auto { safety: 0.8 }
+        TimeStepSpec::Auto { safety: 0.7 }
     }
 }
 

@@ -34,7 +34,7 @@ pub fn energy_scene(mode: Mode) -> Scene {
             *height = 11.0 * *spacing;
         }
         if let Loading::Pulse { width, .. } = &mut s.loading {
-            *width *= 0.6;
+            *width *= 1.0;
         }
     }
     s
