@@ -95,8 +95,17 @@ fn the_stability_limit_is_the_grids_own_to_within_three_percent() {
         let reason = sim.run();
         if stable {
             assert_eq!(reason, EndReason::MaxSteps, "at {factor} dt_crit");
-            let vmax = sim.body().0.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
-            assert!(vmax < 2.0, "at {factor} dt_crit: {vmax} m/s (the pulse is 1 m/s)");
+            let vmax = sim
+                .body()
+                .0
+                .vel
+                .iter()
+                .map(|v| v.length())
+                .fold(0.0, f64::max);
+            assert!(
+                vmax < 2.0,
+                "at {factor} dt_crit: {vmax} m/s (the pulse is 1 m/s)"
+            );
         } else {
             assert_eq!(reason, EndReason::NumericalFailure, "at {factor} dt_crit");
         }

@@ -312,3 +312,63 @@ fn bad_studies_exit_with_status_2_and_name_the_place() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn the_summary_prints_what_the_study_asks_for() {
+    // An impact study asks for fragments and the breakage threshold: no strengths or Weibull fits
+    // (σ_t = 2F/(πD) is the Brazilian test's); the Brazilian study prints them.
+    let dir = tmp("impact-summary");
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("impact_tiny.ron");
+    std::fs::write(
+        &spec,
+        "Study(version: 1, name: \"impact_tiny\",
+            base: Inline(Scene(version: 1, name: \"impact_tiny\", seed: 3,
+                body: Disk(diameter: 0.01, nodes_per_diameter: 24),
+                material: (youngs_modulus: 70e9, density: 2500.0, fracture: Energy(5.9)),
+                defects: Random(d_over_d0: 1.0, count_at_d0: 100.0,
+                    length_over_d0: (mean: 0.035, std: 0.005), modulus_ratio: (mean: 0.2, std: 0.005)),
+                loading: Impact(speed: 2.0), damping: (ratio: 0.0), stop: (max_steps: 20000))),
+            seed: 5, samples: 2, sweep: [ImpactSpeed([2.0, 20.0])],
+            analyses: [FragmentCount, BreakageThreshold], bootstrap: 50)",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let o = perigrain(&[
+        "study",
+        spec.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--quiet",
+    ])
+    .output()
+    .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(text.contains("breakage          impact speed"), "{text}");
+    assert!(text.contains("fragments"), "{text}");
+    assert!(
+        !text.contains("sigma_t") && !text.contains("sigma_th"),
+        "{text}"
+    );
+    let brazilian = tmp("brazilian-summary");
+    let o = perigrain(&[
+        "study",
+        TINY,
+        "--out",
+        brazilian.to_str().unwrap(),
+        "--quiet",
+    ])
+    .output()
+    .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("sigma_th ") && text.contains("sigma_t/sigma_th"),
+        "{text}"
+    );
+    assert!(!text.contains("breakage"), "{text}");
+}

@@ -164,11 +164,17 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
         f.tests_expected,
         f.tests_failed
     );
-    for rf in &f.references {
-        println!(
-            "sigma_th          {:.6e} Pa (reference {}, {} nodes/D), E s0 = {:.6e} Pa",
-            rf.sigma_th, rf.reference, rf.nodes_per_diameter, rf.e_s0
-        );
+    // Strengths and their Weibull fits mean something for a Brazilian study; an impact study
+    // asks for fragments and the breakage threshold instead.
+    let has = |a: study::Analysis| f.analyses.contains(&a);
+    let strength = has(study::Analysis::SizeEffect) || has(study::Analysis::Weibull);
+    if strength {
+        for rf in &f.references {
+            println!(
+                "sigma_th          {:.6e} Pa (reference {}, {} nodes/D), E s0 = {:.6e} Pa",
+                rf.sigma_th, rf.reference, rf.nodes_per_diameter, rf.e_s0
+            );
+        }
     }
     for l in &f.size_effect {
         println!(
@@ -181,19 +187,33 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
             l.exponent_ci95_bootstrap.hi
         );
     }
+    if let Some(b) = &f.breakage {
+        let v = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x}"));
+        println!(
+            "breakage          {}: none broken up to {}, all broken from {}",
+            b.axis,
+            v(b.none_broken_up_to),
+            v(b.all_broken_from)
+        );
+    }
     for p in &f.points {
         let m = |w: &Option<study::report::WeibullFit>| {
             w.as_ref()
                 .map_or("-".to_string(), |w| format!("{:.2}", w.m))
         };
+        let strength_part = if strength {
+            format!(
+                "sigma_t/sigma_th {:.4}, Weibull m {} (regression) {} (MLE), ",
+                p.mean_sigma_ratio,
+                m(&p.weibull_regression),
+                m(&p.weibull_mle)
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{:<17} sigma_t/sigma_th {:.4}, Weibull m {} (regression) {} (MLE), fragments {:.2}, mean fragment area {:.4}",
-            p.label,
-            p.mean_sigma_ratio,
-            m(&p.weibull_regression),
-            m(&p.weibull_mle),
-            p.mean_fragment_count,
-            p.mean_fragment_area_ratio
+            "{:<17} {strength_part}fragments {:.2}, mean fragment area {:.4}",
+            p.label, p.mean_fragment_count, p.mean_fragment_area_ratio
         );
     }
     Ok(0)

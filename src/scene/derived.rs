@@ -101,9 +101,8 @@ impl Derived {
         let dt_silling_askari = (2.0 * m / (spring_sum + kc)).sqrt();
         // Leapfrog is stable while ω_max·dt < 2. A contact spring adds at most `kc` to the largest
         // eigenvalue of the stiffness.
-        let omega_max2 = (lattice_stiffness(&stencil, hf, scene.material.edge_weights) * k / dx
-            + kc)
-            / m;
+        let omega_max2 =
+            (lattice_stiffness(&stencil, hf, scene.material.edge_weights) * k / dx + kc) / m;
         let dt_critical = 2.0 / omega_max2.sqrt();
         let dt = match scene.time_step {
             TimeStepSpec::Auto { safety } => safety * dt_critical,
@@ -239,7 +238,13 @@ pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: E
             let (x, y) = (f64::from(i), f64::from(j));
             let l = (x * x + y * y).sqrt();
             let kappa = edge_weight(l, horizon_factor, weights) / l;
-            [x, y, kappa * x * x / (l * l), kappa * x * y / (l * l), kappa * y * y / (l * l)]
+            [
+                x,
+                y,
+                kappa * x * x / (l * l),
+                kappa * x * y / (l * l),
+                kappa * y * y / (l * l),
+            ]
         })
         .collect();
     let eig = |qx: f64, qy: f64| {

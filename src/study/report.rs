@@ -261,6 +261,9 @@ pub struct Fits {
     /// The breakage threshold along the first axis (with `Analysis::BreakageThreshold`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub breakage: Option<BreakageBracket>,
+    /// The analyses the study asks for (what the command line's summary prints).
+    #[serde(skip)]
+    pub analyses: Vec<Analysis>,
 }
 
 /// What [`make_report`] wrote.
@@ -480,6 +483,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
             .contains(&Analysis::BreakageThreshold)
             .then(|| breakage_bracket(m))
             .flatten(),
+        analyses: study.analyses.clone(),
     };
     (fits, pooled)
 }

@@ -6,7 +6,7 @@
 
 use crate::math::Real;
 use crate::resources::{Clock, EndReason};
-use crate::scene::{Body, Loading, Scene, SceneError, TimeStepSpec};
+use crate::scene::{Body, Scene, SceneError, TimeStepSpec};
 use crate::sim::Sim;
 
 use super::measure::{kinetic_energy, line_fit, strain_energy};
@@ -19,23 +19,20 @@ pub const BLOW_UP: Real = 1e3;
 /// Steps of the conservation run (what the issue asks: 10 000 at the default dt).
 pub const STEPS: u64 = 10_000;
 
-/// The energy scene of `mode` (Quick: a smaller rectangle, the same 10 000 steps).
+/// The energy scene of `mode` (Quick: a smaller rectangle, the same pulse and 10 000 steps; a
+/// narrower pulse would show the integrator's bounded `(c·dt/w)²` error rather than conservation).
 pub fn energy_scene(mode: Mode) -> Scene {
     let mut s = scene(scenes::ENERGY);
-    if mode == Mode::Quick {
-        if let Body::Rect {
+    if mode == Mode::Quick
+        && let Body::Rect {
             width,
             height,
             spacing,
             ..
         } = &mut s.body
-        {
-            *width = 61.0 * *spacing;
-            *height = 11.0 * *spacing;
-        }
-        if let Loading::Pulse { width, .. } = &mut s.loading {
-            *width *= 1.0;
-        }
+    {
+        *width = 61.0 * *spacing;
+        *height = 11.0 * *spacing;
     }
     s
 }

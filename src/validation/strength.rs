@@ -385,7 +385,10 @@ pub fn grid_orientation(mode: Mode, runs: &mut Runs) -> CaseReport {
     )
 }
 
-/// Case 9: `defective` and `intact` with the grid at 0 and at `angle` degrees.
+/// Defective samples of case 9 (seeds `seed … seed + 3`).
+pub const DEFECTIVE_SAMPLES: u64 = 4;
+
+/// Case 9: `defective` (four samples) and `intact` with the grid at 0 and at `angle` degrees.
 pub fn grid_orientation_case(
     defective: &Scene,
     intact: &Scene,
@@ -402,17 +405,50 @@ pub fn grid_orientation_case(
         ],
     );
     let n = npd_of(defective);
-    let d0 = runs.get(&disk(defective, n, 0.0));
-    let d1 = runs.get(&disk(defective, n, angle));
+    // A defective disk's fracture path is bistable: one sample's peak moves by 2–4% (sd) under any
+    // perturbation (another time step, another order of the force sums), so one sample cannot
+    // tell the grid's anisotropy from that scatter. The check is on the mean over samples.
+    let samples: Vec<(RunOutcome, RunOutcome)> = (0..DEFECTIVE_SAMPLES)
+        .map(|k| {
+            let mut s = defective.clone();
+            s.seed = defective.seed.wrapping_add(k);
+            (runs.get(&disk(&s, n, 0.0)), runs.get(&disk(&s, n, angle)))
+        })
+        .collect();
+    let changes: Vec<Real> = samples
+        .iter()
+        .map(|(a, b)| (b.peak_force - a.peak_force) / a.peak_force)
+        .collect();
+    let (d0, d1) = samples[0].clone();
     let n_i = npd_of(intact);
     let i0 = runs.get(&disk(intact, n_i, 0.0));
     let i1 = runs.get(&disk(intact, n_i, angle));
     r.check(Check::new(
-        format!("defective sample: peak change, grid at {angle}°"),
-        (d1.peak_force - d0.peak_force).abs() / d0.peak_force,
+        format!("defective samples: mean |peak change| over {DEFECTIVE_SAMPLES}, grid at {angle}°"),
+        changes.iter().map(|c| c.abs()).sum::<Real>() / changes.len() as Real,
         0.05,
         Tolerance::Below,
     ));
+    r.check(Check::info(
+        format!("defective samples: mean signed peak change, grid at {angle}°"),
+        changes.iter().sum::<Real>() / changes.len() as Real,
+        0.0,
+    ));
+    r.check(Check::info(
+        "defective samples: largest |peak change| of one",
+        changes.iter().fold(0.0, |m: Real, c| m.max(c.abs())),
+        0.0,
+    ));
+    for (k, ((a, b), c)) in samples.iter().zip(&changes).enumerate() {
+        r.note(format!(
+            "defective sample {} (seed {}): {:.4e} → {:.4e} N/m ({:+.2}%)",
+            k + 1,
+            defective.seed.wrapping_add(k as u64),
+            a.peak_force,
+            b.peak_force,
+            100.0 * c
+        ));
+    }
     for (label, o) in [("0°", &i0), (&format!("{angle}°")[..], &i1)] {
         let (angle, offset) = o.crack.map_or((Real::NAN, Real::NAN), |c| {
             (c.angle_degrees, c.offset_over_radius)
