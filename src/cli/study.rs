@@ -176,7 +176,7 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
             );
         }
     }
-    for l in &f.size_effect {
+    for l in f.size_effect.iter().filter(|_| strength) {
         println!(
             "size effect       {}: exponent {:.4} [{:.4}, {:.4}] (95%, t), [{:.4}, {:.4}] (bootstrap)",
             l.series,
