@@ -90,7 +90,7 @@ impl Derived {
         let m = rho * dx * dx;
         // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|), a
         // bound that holds for any arrangement of bonds. Reported for comparison only: the step
-        // uses the grid's own limit, [`lattice_stiffness`] (README § Time step).
+        // uses the grid's own limit, [`lattice_stiffness`] (README § The model).
         let spring_sum: f64 = stencil
             .iter()
             .map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx))
