@@ -74,7 +74,7 @@ const CASES: &[Case] = &[
     parse("missing_field.ron", 7, &["missing field", "`density`"]),
     parse("missing_field_top.ron", 14, &["missing field", "`loading`"]),
     // Ranges.
-    range("wrong_version.ron", &["`version`", "version 1, got 2"]),
+    range("wrong_version.ron", &["`version`", "versions 1 to 2, got 3"]),
     range(
         "name_with_slash.ron",
         &["`name`", "no slashes", "../escape/bad"],

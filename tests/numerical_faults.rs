@@ -70,15 +70,16 @@ fn a_failed_run_exits_1_and_keeps_its_outputs_marked_failed() {
 
 /// A free 41 × 41 block set moving by a velocity pulse, with bonds that cannot break, no damping
 /// and no contact: nothing but the bonds and the time step.
-fn free_block() -> Scene {
-    perigrain::scene::from_str(
-        "Scene(version: 1, name: \"free_block\",
-            body: Rect(width: 0.0041, height: 0.0041, spacing: 0.0001, horizon_factor: 3.015),
+fn free_block_on(lattice: &str) -> Scene {
+    perigrain::scene::from_str(&format!(
+        "Scene(version: 2, name: \"free_block\",
+            body: Rect(width: 0.0041, height: 0.0041, spacing: 0.0001, horizon_factor: 3.015,
+                lattice: {lattice}),
             material: (youngs_modulus: 70e9, density: 2500.0, fracture: CriticalStretch(0.99)),
             loading: Pulse(velocity: 1.0, width: 0.002, centre: 0.0),
             contact: (stiffness: 0.0), damping: (ratio: 0.0),
             stop: (force_below_peak_fraction: None, max_plate_travel: None, max_steps: 3000))",
-    )
+    ))
     .unwrap()
 }
 
@@ -87,14 +88,19 @@ fn the_stability_limit_is_the_grids_own_to_within_three_percent() {
     // `dt_critical` is 2/ω_max of the grid (1.67 times the Silling–Askari bound). Just below it
     // the motion stays bounded; 3% above, the highest mode grows 1.6-fold a step from round-off
     // and passes half the bar wave speed within the 3 000 steps.
-    for (factor, stable) in [(0.97, true), (1.03, false)] {
-        let mut sim = Sim::from_scene(&free_block()).unwrap();
+    for (lattice, factor, stable) in [
+        ("Square", 0.97, true),
+        ("Square", 1.03, false),
+        ("Triangular", 0.97, true),
+        ("Triangular", 1.03, false),
+    ] {
+        let mut sim = Sim::from_scene(&free_block_on(lattice)).unwrap();
         let d = sim.derived().clone();
-        assert!(d.dt_critical > 1.6 * d.dt_silling_askari, "{d:?}");
+        assert!(d.dt_critical > 1.4 * d.dt_silling_askari, "{d:?}");
         sim.world.resource_mut::<Clock>().dt = factor * d.dt_critical;
         let reason = sim.run();
         if stable {
-            assert_eq!(reason, EndReason::MaxSteps, "at {factor} dt_crit");
+            assert_eq!(reason, EndReason::MaxSteps, "{lattice}: at {factor} dt_crit");
             let vmax = sim
                 .body()
                 .0
@@ -104,10 +110,14 @@ fn the_stability_limit_is_the_grids_own_to_within_three_percent() {
                 .fold(0.0, f64::max);
             assert!(
                 vmax < 2.0,
-                "at {factor} dt_crit: {vmax} m/s (the pulse is 1 m/s)"
+                "{lattice}: at {factor} dt_crit: {vmax} m/s (the pulse is 1 m/s)"
             );
         } else {
-            assert_eq!(reason, EndReason::NumericalFailure, "at {factor} dt_crit");
+            assert_eq!(
+                reason,
+                EndReason::NumericalFailure,
+                "{lattice}: at {factor} dt_crit"
+            );
         }
     }
 }

@@ -6,7 +6,7 @@
 mod common;
 
 use perigrain::prelude::*;
-use perigrain::scene::{Body, Derived, ForcePrecision, Loading, Micromodulus};
+use perigrain::scene::{Body, Derived, ForcePrecision, LatticeKind, Loading, Micromodulus};
 use perigrain::validation::{self, CaseReport, Mode, elastic, scenes};
 
 fn assert_pass(r: &CaseReport) {
@@ -217,4 +217,29 @@ fn suite_runs_a_selection_and_tabulates_it() {
             .unwrap()
             .starts_with(b"\x89PNG")
     );
+}
+
+#[test]
+fn the_triangular_lattice_has_the_same_moduli_along_every_direction_and_the_square_one_does_not() {
+    // The engine's bonds and virial stress under uniform strains of a turned disk: E and ν along
+    // the loading axis. The triangular family is isotropic (to the linearization, 1e-6, and the
+    // rounding of the mean over interior nodes); the square one is cubic, E varying by several
+    // percent between its axis and its diagonal.
+    let mut s = elastic::tension_scene(Mode::Quick);
+    for (lattice, isotropic) in [(LatticeKind::Triangular, true), (LatticeKind::Square, false)] {
+        *s.body.lattice_mut() = Some(lattice);
+        let m: Vec<(f64, f64)> = elastic::DIRECTIONS
+            .iter()
+            .map(|&a| elastic::directional_moduli(&s, a))
+            .collect();
+        let spread_e = m.iter().map(|p| (p.0 / m[0].0 - 1.0).abs()).fold(0.0, f64::max);
+        let spread_nu = m.iter().map(|p| (p.1 / m[0].1 - 1.0).abs()).fold(0.0, f64::max);
+        println!("{lattice:?}: {m:?}");
+        if isotropic {
+            assert!(spread_e < 1e-4 && spread_nu < 1e-4, "{lattice:?}: {m:?}");
+            assert!((m[0].1 - 1.0 / 3.0).abs() < 1e-4, "{m:?}");
+        } else {
+            assert!(spread_e > 0.02, "{lattice:?}: {m:?}");
+        }
+    }
 }

@@ -38,9 +38,10 @@ impl Fragments {
     }
 }
 
-/// Flood fill of the nodes with damage below `threshold`, with 4-connectivity (edge neighbours on
-/// the grid: a crack one node wide and diagonal still separates two fragments). Every connected
-/// set counts, single nodes included.
+/// Flood fill of the nodes with damage below `threshold`, connecting nearest neighbours only: 4
+/// on the square grid (a crack one node wide and diagonal still separates two fragments), 6 on
+/// the triangular lattice ([`crate::components::LatticeKind::nearest`]). Every connected set
+/// counts, single nodes included.
 pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragments {
     let n = damage.len();
     let mut label = vec![-1i32; n];
@@ -57,7 +58,7 @@ pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragment
         while let Some(u) = stack.pop() {
             size += 1;
             let [i, j] = lattice.cell[u as usize];
-            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+            for &(di, dj) in lattice.kind.nearest() {
                 if let Some(v) = lattice.node_at(i + di, j + dj) {
                     let v = v as usize;
                     if label[v] == -1 && damage[v] < threshold {
@@ -79,12 +80,13 @@ pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragment
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::discretize::lattice_from_cells;
+    use crate::components::LatticeKind;
+    use crate::discretize::{disk_lattice, lattice_from_cells};
 
     #[test]
     fn a_damaged_column_splits_a_square_in_two() {
         let cells: Vec<[i32; 2]> = (0..5).flat_map(|j| (0..5).map(move |i| [i, j])).collect();
-        let lattice = lattice_from_cells(cells.clone(), 1.0);
+        let lattice = lattice_from_cells(LatticeKind::Square, cells.clone(), 1.0);
         let damage: Vec<f64> = cells
             .iter()
             .map(|c| if c[0] == 2 { 0.5 } else { 0.1 })
@@ -98,7 +100,31 @@ mod tests {
 
     #[test]
     fn diagonal_contact_does_not_connect() {
-        let lattice = lattice_from_cells(vec![[0, 0], [1, 1]], 1.0);
+        let lattice = lattice_from_cells(LatticeKind::Square, vec![[0, 0], [1, 1]], 1.0);
         assert_eq!(flood_fill(&lattice, &[0.0, 0.0], 0.3).count(), 2);
+    }
+
+    #[test]
+    fn triangular_neighbours_connect_across_a_diagonal_that_square_ones_do_not() {
+        // (0, 0) and (1, −1) are nearest neighbours on the triangular lattice (a₁ − a₂ has
+        // length a); (0, 0) and (1, 1) are not (√3·a).
+        let tri = |cells| lattice_from_cells(LatticeKind::Triangular, cells, 1.0);
+        assert_eq!(flood_fill(&tri(vec![[0, 0], [1, -1]]), &[0.0, 0.0], 0.3).count(), 1);
+        assert_eq!(flood_fill(&tri(vec![[0, 0], [1, 1]]), &[0.0, 0.0], 0.3).count(), 2);
+    }
+
+    #[test]
+    fn a_damaged_diameter_splits_a_triangular_disk_in_two() {
+        // Nodes within half a pitch of the vertical diameter are crack nodes: a band one node
+        // wide in every row, which the 6 neighbours cannot cross.
+        let l = disk_lattice(LatticeKind::Triangular, 40, 1.0);
+        let damage: Vec<f64> = l
+            .cell
+            .iter()
+            .map(|&c| if l.position(c).x.abs() < 0.54 { 1.0 } else { 0.0 })
+            .collect();
+        let f = flood_fill(&l, &damage, 0.3);
+        assert_eq!(f.count(), 2, "{:?}", f.sizes);
+        assert!(f.sizes[0].abs_diff(f.sizes[1]) <= 40);
     }
 }

@@ -11,6 +11,6 @@ mod stencil;
 pub use bonds::Bonds;
 pub use defect::Defect;
 pub use material::{ContactLaw, ContactRadii, Material, Particle};
-pub use nodes::{Lattice, Nodes};
+pub use nodes::{Lattice, LatticeKind, Nodes, TRIANGULAR_PITCH};
 pub use plate::{Measured, Plate, PlateForce};
 pub use stencil::{Precision, StencilBonds};

@@ -130,16 +130,12 @@ pub fn apply_defects(
 ) -> Vec<u32> {
     let n = bonds.neighbor.len();
     let mut ratio = vec![1.0f64; n];
-    let dx = lattice.spacing;
     let mut crossed = Vec::with_capacity(segments.len());
     for s in segments {
-        let lo = s.a.min(s.b) - Vector::splat(horizon);
-        let hi = s.a.max(s.b) + Vector::splat(horizon);
-        let (i0, i1) = ((lo.x / dx).floor() as i32, (hi.x / dx).ceil() as i32);
-        let (j0, j1) = ((lo.y / dx).floor() as i32, (hi.y / dx).ceil() as i32);
+        let ([i0, j0], [i1, j1]) = lattice.cells_near(s.a, s.b, horizon);
         let mut count = 0;
-        for j in j0.max(lattice.min[1])..=j1.min(lattice.min[1] + lattice.size[1] as i32 - 1) {
-            for i in i0.max(lattice.min[0])..=i1.min(lattice.min[0] + lattice.size[0] as i32 - 1) {
+        for j in j0..=j1 {
+            for i in i0..=i1 {
                 let Some(u) = lattice.node_at(i, j) else {
                     continue;
                 };

@@ -6,5 +6,5 @@ mod lattice;
 mod neighbours;
 
 pub use defects::{Segment, apply_defects, sample_defects, segment_meets_disk, segments_cross};
-pub use lattice::{disk_lattice, lattice_from_cells, rect_lattice};
+pub use lattice::{disk_lattice, disk_rows, lattice_from_cells, rect_lattice};
 pub use neighbours::build_bonds;

@@ -58,7 +58,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         row.clear();
         for (s, &(di, dj)) in stencil.iter().enumerate() {
             if let Some(j) = lattice.node_at(c[0] + di, c[1] + dj) {
-                row.push((j, f64::from(di * di + dj * dj).sqrt() * lattice.spacing, s));
+                row.push((j, lattice.kind.offset_len(di, dj) * lattice.spacing, s));
             }
         }
         row.sort_by_key(|&(j, _, _)| j);
@@ -94,15 +94,16 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         })
         .collect();
 
-    // Ghost cells sit at their grid positions, so every cell position is finite and distinct.
+    // Ghost cells sit at their lattice positions, so every cell position is finite and distinct.
     let mut x = vec![0.0; cells];
     let mut y = vec![0.0; cells];
     for r in 0..rows {
         for q in 0..width {
-            x[r * width + q] =
-                (q as f64 - pad as f64 + f64::from(lattice.min[0])) * lattice.spacing;
-            y[r * width + q] =
-                (r as f64 - pad as f64 + f64::from(lattice.min[1])) * lattice.spacing;
+            let i = q as i32 - pad as i32 + lattice.min[0];
+            let j = r as i32 - pad as i32 + lattice.min[1];
+            let p = lattice.position([i, j]);
+            x[r * width + q] = p.x;
+            y[r * width + q] = p.y;
         }
     }
     let mut row_span = vec![(0u32, 0u32); rows];
@@ -135,16 +136,14 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             .iter()
             .map(|&p| stencil[p])
             .map(|(di, dj)| {
-                [
-                    (f64::from(di) * lattice.spacing) as f32,
-                    (f64::from(dj) * lattice.spacing) as f32,
-                ]
+                let (x, y) = lattice.kind.offset(di, dj);
+                [(x * lattice.spacing) as f32, (y * lattice.spacing) as f32]
             })
             .collect(),
         slot_len: positive
             .iter()
             .map(|&p| stencil[p])
-            .map(|(di, dj)| (f64::from(di * di + dj * dj).sqrt() * lattice.spacing) as f32)
+            .map(|(di, dj)| (lattice.kind.offset_len(di, dj) * lattice.spacing) as f32)
             .collect(),
         x0: x.clone(),
         y0: y.clone(),
@@ -159,7 +158,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         slot_inv_len: positive
             .iter()
             .map(|&p| stencil[p])
-            .map(|(di, dj)| 1.0 / (f64::from(di * di + dj * dj).sqrt() * lattice.spacing))
+            .map(|(di, dj)| 1.0 / (lattice.kind.offset_len(di, dj) * lattice.spacing))
             .collect(),
         k,
         cell_of_node,
@@ -195,13 +194,14 @@ fn is_positive((di, dj): (i32, i32)) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::components::LatticeKind;
     use crate::discretize::disk_lattice;
     use crate::scene::stencil;
 
     #[test]
     fn every_bond_is_stored_from_both_ends() {
-        let lattice = disk_lattice(16, 1.0);
-        let bonds = build_bonds(&lattice, &stencil(3.015), 1.0);
+        let lattice = disk_lattice(LatticeKind::Square, 16, 1.0);
+        let bonds = build_bonds(&lattice, &stencil(LatticeKind::Square, 3.015), 1.0);
         for i in 0..bonds.node_count() {
             for b in bonds.row(i) {
                 let j = bonds.neighbor[b] as usize;
@@ -212,8 +212,8 @@ mod tests {
 
     #[test]
     fn grid_mirror_holds_exactly_the_csr_bonds_once() {
-        let lattice = disk_lattice(16, 0.5);
-        let st = stencil(3.015);
+        let lattice = disk_lattice(LatticeKind::Square, 16, 0.5);
+        let st = stencil(LatticeKind::Square, 3.015);
         let bonds = build_bonds(&lattice, &st, 2.0);
         let g = &bonds.grid;
         assert_eq!(g.slot_offset.len(), st.len() / 2);

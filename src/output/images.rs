@@ -1,11 +1,14 @@
-//! `damage.png` and `fragments.png`: one square of pixels per node of the grid.
+//! `damage.png` and `fragments.png`: one square of pixels per node of a square grid; on a
+//! triangular lattice each pixel takes the colour of the nearest node (hexagonal cells), in the
+//! grid's frame.
 
 use std::path::Path;
 
 use image::{Rgb, RgbImage};
 
 use crate::analysis::Fragments;
-use crate::components::Lattice;
+use crate::components::{Lattice, LatticeKind};
+use crate::math::Vector;
 
 /// Pixels per node: at least 2, and about 768 pixels across the image.
 fn scale(lattice: &Lattice) -> u32 {
@@ -13,6 +16,9 @@ fn scale(lattice: &Lattice) -> u32 {
 }
 
 fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
+    if lattice.kind != LatticeKind::Square {
+        return paint_nearest(lattice, colour);
+    }
     let s = scale(lattice);
     let (w, h) = (lattice.size[0] as u32 * s, lattice.size[1] as u32 * s);
     let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
@@ -24,6 +30,50 @@ fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
         for dy in 0..s {
             for dx in 0..s {
                 img.put_pixel(px + dx, py + dy, rgb);
+            }
+        }
+    }
+    img
+}
+
+/// Each pixel gets the colour of the node whose cell holds it (the nearest node within the
+/// lattice's Voronoi cell), white outside the body.
+fn paint_nearest(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
+    let dx = lattice.spacing;
+    let unit: Vec<Vector> = lattice.cell.iter().map(|&c| lattice.position(c) / dx).collect();
+    let (lo, hi) = unit.iter().fold(
+        (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let (lo, hi) = (lo - Vector::splat(0.6), hi + Vector::splat(0.6));
+    let extent = (hi - lo).max_element().max(1.0);
+    let s = (768.0 / extent).max(2.0);
+    let (w, h) = (((hi.x - lo.x) * s).ceil() as u32, ((hi.y - lo.y) * s).ceil() as u32);
+    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    // Half the nearest-neighbour distance: a pixel further from every node is outside the body.
+    let reach2 = {
+        let (x, y) = lattice.kind.offset(1, 0);
+        0.36 * (x * x + y * y)
+    };
+    for py in 0..h {
+        for px in 0..w {
+            let p = Vector::new(
+                lo.x + (f64::from(px) + 0.5) / s,
+                hi.y - (f64::from(py) + 0.5) / s,
+            );
+            let (u, v) = lattice.kind.coords(p.x, p.y);
+            let (u0, v0) = (u.floor() as i32, v.floor() as i32);
+            let mut best = (f64::INFINITY, u32::MAX);
+            for (i, j) in [(u0, v0), (u0 + 1, v0), (u0, v0 + 1), (u0 + 1, v0 + 1)] {
+                if let Some(n) = lattice.node_at(i, j) {
+                    let d2 = (unit[n as usize] - p).length_squared();
+                    if d2 < best.0 {
+                        best = (d2, n);
+                    }
+                }
+            }
+            if best.0 <= reach2 {
+                img.put_pixel(px, py, colour(best.1 as usize));
             }
         }
     }

@@ -4,6 +4,7 @@
 use std::f64::consts::PI;
 
 use super::{EdgeWeights, Fracture, Loading, Micromodulus, Scene, TimeStepSpec};
+use crate::components::{LatticeKind, TRIANGULAR_PITCH};
 
 /// Poisson's ratio of 2D bond-based PD with central forces.
 pub const POISSON_RATIO: f64 = 1.0 / 3.0;
@@ -28,6 +29,8 @@ pub struct Derived {
     pub critical_stretch: f64,
     /// Fracture energy `G = 9Ehs0²/(4π)` (J/m²).
     pub fracture_energy: f64,
+    /// The lattice of the body.
+    pub lattice: LatticeKind,
     /// Grid offsets `(di, dj)` of a node's family (all within the horizon).
     pub stencil: Vec<(i32, i32)>,
     /// Node mass `ρ·dx²` (kg per unit thickness).
@@ -76,8 +79,9 @@ impl Derived {
         let e = scene.material.youngs_modulus;
         let rho = scene.material.density;
         let analytic_c = 9.0 * e / (PI * h.powi(3));
-        let stencil = stencil(hf);
-        let family = FamilyElasticity::new(&stencil, hf, scene.material.edge_weights);
+        let lattice = scene.body.lattice();
+        let stencil = stencil(lattice, hf);
+        let family = FamilyElasticity::new(lattice, &stencil, hf, scene.material.edge_weights);
         let c = match scene.material.micromodulus {
             Micromodulus::Analytic => analytic_c,
             Micromodulus::Calibrated => analytic_c / family.youngs_modulus_ratio,
@@ -93,7 +97,7 @@ impl Derived {
         // uses the grid's own limit, [`lattice_stiffness`] (README § The model).
         let spring_sum: f64 = stencil
             .iter()
-            .map(|&(i, j)| k / (f64::from(i * i + j * j).sqrt() * dx))
+            .map(|&(i, j)| k / (lattice.offset_len(i, j) * dx))
             .sum();
         // A foundation modulus `K = stiffness·E/D` (N/m² per unit thickness): a node's spring is
         // `K·dx`, so the contact arc under a given force does not depend on the resolution.
@@ -102,7 +106,8 @@ impl Derived {
         // Leapfrog is stable while ω_max·dt < 2. A contact spring adds at most `kc` to the largest
         // eigenvalue of the stiffness.
         let omega_max2 =
-            (lattice_stiffness(&stencil, hf, scene.material.edge_weights) * k / dx + kc) / m;
+            (lattice_stiffness(lattice, &stencil, hf, scene.material.edge_weights) * k / dx + kc)
+                / m;
         let dt_critical = 2.0 / omega_max2.sqrt();
         let dt = match scene.time_step {
             TimeStepSpec::Auto { safety } => safety * dt_critical,
@@ -144,6 +149,7 @@ impl Derived {
             bond_stiffness: k,
             critical_stretch: s0,
             fracture_energy: g,
+            lattice,
             stencil,
             node_mass: m,
             bar_wave_speed: bar,
@@ -182,12 +188,18 @@ pub struct FamilyElasticity {
 
 impl FamilyElasticity {
     /// The constants of the family of `stencil` at `horizon_factor` with `weights`.
-    pub fn new(stencil: &[(i32, i32)], horizon_factor: f64, weights: EdgeWeights) -> Self {
+    pub fn new(
+        kind: LatticeKind,
+        stencil: &[(i32, i32)],
+        horizon_factor: f64,
+        weights: EdgeWeights,
+    ) -> Self {
         let (mut s4, mut s22) = (0.0, 0.0);
         for &(i, j) in stencil {
-            let l = f64::from(i * i + j * j).sqrt();
+            let l = kind.offset_len(i, j);
             let w = edge_weight(l, horizon_factor, weights);
-            let (c, s) = (f64::from(i) / l, f64::from(j) / l);
+            let (x, y) = kind.offset(i, j);
+            let (c, s) = (x / l, y / l);
             s4 += w * l * c.powi(4);
             s22 += w * l * c * c * s * s;
         }
@@ -231,16 +243,23 @@ pub fn edge_weight(length: f64, horizon_factor: f64, weights: EdgeWeights) -> f6
 /// bound (which assumes every bond stretched at once by the worst possible pattern): a limit
 /// `sqrt(2/0.716) = 1.67` times longer. The nearest-neighbour grid (factor 1) gives 4, the
 /// `4K/m` of a mass-spring chain.
-pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: EdgeWeights) -> f64 {
+pub fn lattice_stiffness(
+    kind: LatticeKind,
+    stencil: &[(i32, i32)],
+    horizon_factor: f64,
+    weights: EdgeWeights,
+) -> f64 {
+    // Each bond as its grid offset (the phase of a wave is `θ·(di, dj)` in grid coordinates, with
+    // θ over [−π, π]² whatever the lattice) and its direction's projector.
     let bonds: Vec<[f64; 5]> = stencil
         .iter()
         .map(|&(i, j)| {
-            let (x, y) = (f64::from(i), f64::from(j));
-            let l = (x * x + y * y).sqrt();
+            let (x, y) = kind.offset(i, j);
+            let l = kind.offset_len(i, j);
             let kappa = edge_weight(l, horizon_factor, weights) / l;
             [
-                x,
-                y,
+                f64::from(i),
+                f64::from(j),
                 kappa * x * x / (l * l),
                 kappa * x * y / (l * l),
                 kappa * y * y / (l * l),
@@ -257,14 +276,19 @@ pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: E
         }
         0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()
     };
-    // The stencil is symmetric under x → −x and y → −y, so the quarter [0, π]² of the zone holds
-    // every eigenvalue. A coarse scan finds the peak; zooming in on it pins it to 1e-12.
+    // The square stencil is symmetric under x → −x and y → −y, so the quarter [0, π]² of the zone
+    // holds every eigenvalue; a triangular one only under inversion, so the half [0, π] × [−π, π].
+    // A coarse scan finds the peak; zooming in on it pins it to 1e-12.
     let n = 64;
     let h = PI / f64::from(n);
+    let (lo_y, rows_y) = match kind {
+        LatticeKind::Square => (0.0, n),
+        LatticeKind::Triangular => (-PI, 2 * n),
+    };
     let mut best = (0.0, 0.0, 0.0);
     for i in 0..=n {
-        for j in 0..=n {
-            let (qx, qy) = (f64::from(i) * h, f64::from(j) * h);
+        for j in 0..=rows_y {
+            let (qx, qy) = (f64::from(i) * h, lo_y + f64::from(j) * h);
             let v = eig(qx, qy);
             if v > best.0 {
                 best = (v, qx, qy);
@@ -277,7 +301,7 @@ pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: E
         for i in -4..=4 {
             for j in -4..=4 {
                 let qx = (cx + f64::from(i) * half / 4.0).clamp(0.0, PI);
-                let qy = (cy + f64::from(j) * half / 4.0).clamp(0.0, PI);
+                let qy = (cy + f64::from(j) * half / 4.0).clamp(lo_y, PI);
                 let v = eig(qx, qy);
                 if v > best.0 {
                     best = (v, qx, qy);
@@ -289,16 +313,34 @@ pub fn lattice_stiffness(stencil: &[(i32, i32)], horizon_factor: f64, weights: E
     best.0
 }
 
-/// Grid offsets within `horizon_factor` spacings, excluding the node itself, in a fixed order.
-/// A tiny tolerance keeps offsets exactly on the horizon (e.g. `(3, 0)` for factor 3).
-pub fn stencil(horizon_factor: f64) -> Vec<(i32, i32)> {
-    let r = horizon_factor.floor() as i32 + 1;
+/// Grid offsets within `horizon_factor` spacings `dx` on the lattice `kind`, excluding the node
+/// itself, row by row (`dj`, then `di`, ascending): the order of a node's neighbours in the
+/// row-major numbering. A tiny tolerance keeps offsets exactly on the horizon (e.g. `(3, 0)` for
+/// factor 3 on the square lattice).
+pub fn stencil(kind: LatticeKind, horizon_factor: f64) -> Vec<(i32, i32)> {
     let r2 = horizon_factor * horizon_factor * (1.0 + 1e-12);
     let mut out = Vec::new();
-    for dj in -r..=r {
-        for di in -r..=r {
-            if (di, dj) != (0, 0) && f64::from(di * di + dj * dj) <= r2 {
-                out.push((di, dj));
+    match kind {
+        LatticeKind::Square => {
+            let r = horizon_factor.floor() as i32 + 1;
+            for dj in -r..=r {
+                for di in -r..=r {
+                    if (di, dj) != (0, 0) && f64::from(di * di + dj * dj) <= r2 {
+                        out.push((di, dj));
+                    }
+                }
+            }
+        }
+        LatticeKind::Triangular => {
+            // Rows are a·√3/2 ≈ 0.93·dx apart and a row's offsets reach |di + dj/2|·a ≤ h.
+            let r = (horizon_factor / TRIANGULAR_PITCH).floor() as i32 + 2;
+            for dj in -r..=r {
+                for di in -2 * r..=2 * r {
+                    let (x, y) = kind.offset(di, dj);
+                    if (di, dj) != (0, 0) && x * x + y * y <= r2 {
+                        out.push((di, dj));
+                    }
+                }
             }
         }
     }
@@ -312,15 +354,15 @@ mod tests {
     #[test]
     fn stencil_of_the_reference_horizon_has_28_members() {
         // r² ∈ {1, 2, 4, 5, 8, 9} within 3.015²: 4 + 4 + 4 + 8 + 4 + 4.
-        assert_eq!(stencil(3.015).len(), 28);
-        assert_eq!(stencil(1.0).len(), 4);
+        assert_eq!(stencil(LatticeKind::Square, 3.015).len(), 28);
+        assert_eq!(stencil(LatticeKind::Square, 1.0).len(), 4);
     }
 
     #[test]
     fn family_of_the_reference_horizon_is_stiffer_than_the_continuum() {
         // Quadrature of the 28-member family (hand sums in docs/VERIFICATION.md): C11 3.7% and
         // E 4.9% above the continuum, ν = 0.318.
-        let f = FamilyElasticity::new(&stencil(3.015), 3.015, EdgeWeights::None);
+        let f = FamilyElasticity::new(LatticeKind::Square, &stencil(LatticeKind::Square, 3.015), 3.015, EdgeWeights::None);
         assert!((f.c11_ratio - 1.0371).abs() < 1e-3, "{f:?}");
         assert!((f.youngs_modulus_ratio - 1.0486).abs() < 1e-3, "{f:?}");
         assert!((f.poisson_ratio - 0.3182).abs() < 1e-3, "{f:?}");
@@ -330,7 +372,7 @@ mod tests {
     fn the_nearest_neighbour_grid_has_the_mass_spring_chain_limit() {
         // Axial springs k/dx along x and y only: D(q) = diag(2(1 − cos qx), 2(1 − cos qy)),
         // largest 4 at q = (π, ·), so ω_max = 2·sqrt(k/(dx·m)) as for a chain of masses.
-        let l = lattice_stiffness(&stencil(1.0), 1.0, EdgeWeights::None);
+        let l = lattice_stiffness(LatticeKind::Square, &stencil(LatticeKind::Square, 1.0), 1.0, EdgeWeights::None);
         assert!((l - 4.0).abs() < 1e-12, "{l}");
     }
 
@@ -338,12 +380,12 @@ mod tests {
     fn the_reference_grid_limit_is_the_zone_maximum() {
         // 0.71592·Σ1/|ξ| (Σ = 15.149 over the 28 bonds), from an independent scan of the zone at
         // 401² points (numpy); the Silling–Askari bound takes the factor as 1.
-        let st = stencil(3.015);
+        let st = stencil(LatticeKind::Square, 3.015);
         let sum: f64 = st
             .iter()
             .map(|&(i, j)| 1.0 / f64::from(i * i + j * j).sqrt())
             .sum();
-        let l = lattice_stiffness(&st, 3.015, EdgeWeights::None);
+        let l = lattice_stiffness(LatticeKind::Square, &st, 3.015, EdgeWeights::None);
         assert!((l / sum - 0.71592).abs() < 2e-5, "{}", l / sum);
         // Every sampled wave vector stays at or below it.
         for i in 0..=50 {
@@ -360,5 +402,79 @@ mod tests {
                 assert!(lam <= l * (1.0 + 1e-12), "q = ({qx}, {qy}): {lam} > {l}");
             }
         }
+    }
+
+    /// `(C11(φ), C12(φ))` of a family in uniaxial strain along direction `φ`, up to a common
+    /// factor: `Σ|ξ|cos⁴(θ−φ)` and `Σ|ξ|cos²(θ−φ)sin²(θ−φ)`.
+    fn moduli_along(kind: LatticeKind, st: &[(i32, i32)], phi: f64) -> (f64, f64) {
+        st.iter().fold((0.0, 0.0), |(a, b), &(i, j)| {
+            let (x, y) = kind.offset(i, j);
+            let l = (x * x + y * y).sqrt();
+            let t = y.atan2(x) - phi;
+            (a + l * t.cos().powi(4), b + l * (t.cos() * t.sin()).powi(2))
+        })
+    }
+
+    #[test]
+    fn triangular_family_is_elastically_isotropic() {
+        // Shells at 1, √3, 2, √7 pitches (6 + 6 + 6 + 12) within 3.015·dx = 2.806 pitches.
+        let st = stencil(LatticeKind::Triangular, 3.015);
+        assert_eq!(st.len(), 30);
+        let (c11, c12) = moduli_along(LatticeKind::Triangular, &st, 0.0);
+        // Six-fold symmetry makes the 4th-order tensor isotropic: C11 = 3·C12 (ν = 1/3) and C11
+        // the same along every direction, to rounding.
+        assert!((c11 / (3.0 * c12) - 1.0).abs() < 1e-12, "{c11} vs 3·{c12}");
+        for deg in [7.5, 15.0, 22.5, 30.0, 45.0, 83.0] {
+            let (a, b) = moduli_along(LatticeKind::Triangular, &st, f64::to_radians(deg));
+            assert!((a / c11 - 1.0).abs() < 1e-12 && (b / c12 - 1.0).abs() < 1e-12, "{deg}°");
+        }
+        let f = FamilyElasticity::new(LatticeKind::Triangular, &st, 3.015, EdgeWeights::None);
+        assert!((f.poisson_ratio - 1.0 / 3.0).abs() < 1e-12 && (f.anisotropy - 1.0).abs() < 1e-12);
+        // The square family, for contrast: C11 varies by 2.3% between 0° and 45°.
+        let sq = stencil(LatticeKind::Square, 3.015);
+        let (a0, _) = moduli_along(LatticeKind::Square, &sq, 0.0);
+        let (a45, _) = moduli_along(LatticeKind::Square, &sq, f64::to_radians(45.0));
+        assert!((a0 / a45 - 1.0).abs() > 0.02, "{a0} {a45}");
+    }
+
+    #[test]
+    fn triangular_grid_limit_is_the_zone_maximum() {
+        // An independent scan of the whole zone θ ∈ [−π, π]² in grid coordinates (the phase of
+        // bond (di, dj) is θ₁·di + θ₂·dj on any Bravais lattice) never exceeds the refined
+        // maximum and comes within 0.5% of it.
+        for hf in [TRIANGULAR_PITCH, 3.015, 4.015] {
+            let kind = LatticeKind::Triangular;
+            let st = stencil(kind, hf);
+            let l = lattice_stiffness(kind, &st, hf, EdgeWeights::None);
+            let mut top: f64 = 0.0;
+            let n = 120;
+            for a in -n..=n {
+                for b in -n..=n {
+                    let (t1, t2) = (PI * f64::from(a) / f64::from(n), PI * f64::from(b) / f64::from(n));
+                    let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
+                    for &(i, j) in &st {
+                        let (x, y) = kind.offset(i, j);
+                        let l2 = x * x + y * y;
+                        let w = (1.0 - (t1 * f64::from(i) + t2 * f64::from(j)).cos()) / l2.sqrt();
+                        (xx, xy, yy) = (xx + w * x * x / l2, xy + w * x * y / l2, yy + w * y * y / l2);
+                    }
+                    let lam = 0.5 * (xx + yy) + (0.25 * (xx - yy) * (xx - yy) + xy * xy).sqrt();
+                    assert!(lam <= l * (1.0 + 1e-12), "h = {hf}: θ = ({t1}, {t2}): {lam} > {l}");
+                    top = top.max(lam);
+                }
+            }
+            assert!(top > 0.995 * l, "h = {hf}: scan {top}, refined {l}");
+        }
+        // Nearest neighbours only (six springs of stiffness k/a): at the zone's edge midpoint M
+        // (phases π, 0, π on the three bond directions) D = (2·2/a)·(e₁e₁ᵀ + e₃e₃ᵀ), whose
+        // largest eigenvalue is 1.5, so the limit is 6/a (the corner K gives 4.5/a), in units of
+        // k/dx with a = 1.0746·dx.
+        let nn = lattice_stiffness(
+            LatticeKind::Triangular,
+            &stencil(LatticeKind::Triangular, TRIANGULAR_PITCH),
+            TRIANGULAR_PITCH,
+            EdgeWeights::None,
+        );
+        assert!((nn - 6.0 / TRIANGULAR_PITCH).abs() < 1e-9, "{nn}");
     }
 }

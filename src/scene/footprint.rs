@@ -55,32 +55,40 @@ impl Scene {
     /// structures. Assumes the body's values are in range ([`Scene::validate`] checks them first).
     pub fn footprint(&self) -> Footprint {
         let hf = self.body.horizon_factor();
-        let slots = super::stencil(hf).len() as u64;
+        let kind = self.body.lattice();
+        let st = super::stencil(kind, hf);
+        let slots = st.len() as u64;
         // The grid keeps one of the two slots `±(di, dj)` of each pair.
         let grid_slots = slots / 2;
-        let reach = hf.floor().max(1.0) as u64;
+        let reach = st
+            .iter()
+            .map(|&(i, j)| i.abs().max(j.abs()))
+            .max()
+            .unwrap_or(0)
+            .max(1) as u64;
         let (nodes, extent) = match self.body {
             Body::Disk {
                 nodes_per_diameter, ..
             } => {
-                // The lattice builder's rule: grid points within radius n/2 (with its tolerance).
-                let r = f64::from(nodes_per_diameter) / 2.0;
-                let r2 = r * r * (1.0 + 1e-12);
-                let m = r.floor() as i64;
-                let nodes: u64 = (-m..=m)
-                    .map(|j| {
-                        let half = (r2 - (j * j) as f64).max(0.0).sqrt().floor() as u64;
-                        2 * half.min(m as u64) + 1
-                    })
-                    .sum();
-                let side = 2 * m as u64 + 1;
-                (nodes, (side, side))
+                // The lattice builder's rows, counted without building them.
+                let (mut nodes, mut lo, mut hi, mut rows) = (0u64, i32::MAX, i32::MIN, 0u64);
+                for (_, first, last) in crate::discretize::disk_rows(kind, nodes_per_diameter) {
+                    nodes += (last - first + 1) as u64;
+                    (lo, hi) = (lo.min(first), hi.max(last));
+                    rows += 1;
+                }
+                (nodes, ((hi - lo + 1).max(0) as u64, rows))
             }
             Body::Rect { .. } => {
                 let (nx, ny) = self.body.rect_cells().unwrap_or((0, 0));
+                // A triangular rectangle's rows shift by half a column each, ⌊ny/2⌋ in all.
+                let skew = match kind {
+                    super::LatticeKind::Square => 0,
+                    super::LatticeKind::Triangular => u64::from(ny / 2),
+                };
                 (
                     u64::from(nx) * u64::from(ny),
-                    (u64::from(nx), u64::from(ny)),
+                    (u64::from(nx) + skew, u64::from(ny)),
                 )
             }
         };
@@ -104,7 +112,7 @@ mod tests {
     use std::mem::size_of_val;
 
     use super::*;
-    use crate::components::{Bonds, Lattice, Nodes};
+    use crate::components::{Bonds, Lattice, LatticeKind, Nodes};
     use crate::sim::Sim;
 
     fn disk(n: u32, horizon_factor: f64) -> Scene {
@@ -124,10 +132,13 @@ mod tests {
 
     #[test]
     fn node_count_is_the_lattice_builders() {
-        for n in [4, 5, 31, 32, 64, 255, 256, 1001] {
-            let f = disk(n, 3.015).footprint();
-            let built = crate::discretize::disk_lattice(n, 1.0).cell.len() as u64;
-            assert_eq!(f.nodes, built, "n = {n}");
+        for kind in [LatticeKind::Square, LatticeKind::Triangular] {
+            for n in [4, 5, 31, 32, 64, 255, 256, 1001] {
+                let mut scene = disk(n, 3.015);
+                *scene.body.lattice_mut() = Some(kind);
+                let built = crate::discretize::disk_lattice(kind, n, 1.0).cell.len() as u64;
+                assert_eq!(scene.footprint().nodes, built, "{kind:?}, n = {n}");
+            }
         }
     }
 
@@ -167,8 +178,15 @@ mod tests {
 
     #[test]
     fn estimate_covers_the_built_body_without_overstating_it() {
-        for (n, h) in [(48, 3.015), (64, 3.015), (64, 5.0)] {
-            let scene = disk(n, h);
+        for (n, h, kind) in [
+            (48, 3.015, LatticeKind::Square),
+            (64, 3.015, LatticeKind::Square),
+            (64, 5.0, LatticeKind::Square),
+            (48, 3.015, LatticeKind::Triangular),
+            (64, 5.0, LatticeKind::Triangular),
+        ] {
+            let mut scene = disk(n, h);
+            *scene.body.lattice_mut() = Some(kind);
             let f = scene.footprint();
             let sim = Sim::from_scene(&scene).unwrap();
             let (nodes, bonds) = sim.body();

@@ -53,10 +53,31 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Scene, SceneError> {
 /// # Errors
 /// As [`load`], with the path `<string>`.
 pub fn from_str(text: &str) -> Result<Scene, SceneError> {
-    let scene: Scene = ron::from_str(text).map_err(|source| SceneError::Parse {
-        path: PathBuf::from("<string>"),
-        source,
-    })?;
+    let mut scene: Scene = ron_options()
+        .from_str(text)
+        .map_err(|source| SceneError::Parse {
+            path: PathBuf::from("<string>"),
+            source,
+        })?;
+    scene.migrate();
     scene.validate()?;
     Ok(scene)
+}
+
+/// How scenes and studies are parsed: optional values may be written bare (`lattice: Square`
+/// for `Some(Square)`; `Some(..)` still reads).
+pub fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+impl Scene {
+    /// Reads an older format as it was meant: a version-1 body without a lattice is on the
+    /// square grid (the only one version 1 had).
+    pub fn migrate(&mut self) {
+        if self.version == 1 {
+            self.body
+                .lattice_mut()
+                .get_or_insert(super::LatticeKind::Square);
+        }
+    }
 }

@@ -13,7 +13,7 @@ mod warnings;
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
 pub use error::SceneError;
 pub use footprint::Footprint;
-pub use load::{from_bytes, from_str, load};
+pub use load::{from_bytes, from_str, load, ron_options};
 pub use spawn::spawn;
 pub use types::*;
 pub use warnings::warnings;

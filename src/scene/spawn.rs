@@ -28,20 +28,17 @@ fn rotate(v: Vector, cs: (f64, f64)) -> Vector {
 /// rotated by `θ` into the frame of the plates and defects.
 pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     let diameter = scene.body.size();
-    let lattice = match scene.body {
+    let kind = scene.body.lattice();
+    let mut lattice = match scene.body {
         Body::Disk {
             nodes_per_diameter, ..
-        } => disk_lattice(nodes_per_diameter, d.spacing),
+        } => disk_lattice(kind, nodes_per_diameter, d.spacing),
         Body::Rect { .. } => {
             let (nx, ny) = scene.body.rect_cells().expect("a rectangle");
-            rect_lattice(nx, ny, d.spacing)
+            rect_lattice(kind, nx, ny, d.spacing)
         }
     };
-    let ref_pos: Vec<Vector> = lattice
-        .cell
-        .iter()
-        .map(|c| Vector::new(f64::from(c[0]), f64::from(c[1])) * d.spacing)
-        .collect();
+    let ref_pos: Vec<Vector> = lattice.cell.iter().map(|&c| lattice.position(c)).collect();
     let mut nodes = Nodes::at_rest(ref_pos, d.node_mass);
     let mut bonds = build_bonds(&lattice, &d.stencil, d.bond_stiffness);
     bonds.grid.precision = match scene.precision {
@@ -90,6 +87,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         }
         nodes.pos.clone_from(&nodes.ref_pos);
         bonds.grid.rotate(cs);
+        lattice.rotation = cs;
     }
     if let Loading::Pulse {
         velocity,
@@ -257,15 +255,23 @@ fn contact_radii(scene: &Scene, ref_pos: &[Vector], dx: f64) -> Option<ContactRa
     ))
 }
 
-/// Bonds that a straight crack across the body's diameter cuts: per grid column, the stencil's
-/// bonds that cross a line between two rows, `Σ dj` over the slots with `dj > 0` (18 for the
-/// 3.015·dx horizon), times the nodes per diameter.
+/// Bonds that a straight crack across the body's diameter cuts. On the square grid: per grid
+/// column, the stencil's bonds that cross a line between two rows, `Σ dj` over the slots with
+/// `dj > 0` (18 for the 3.015·dx horizon), times the nodes per diameter. On another lattice: the
+/// bonds crossing a line of length `D` along the loaded (y) axis, `D·Σ|ξ_x|/dx²` over half the
+/// family (each node stands for `dx²`).
 fn diametral_cut(scene: &Scene) -> usize {
-    let per_column: i32 = crate::scene::stencil(scene.body.horizon_factor())
-        .iter()
-        .filter(|&&(_, dj)| dj > 0)
-        .map(|&(_, dj)| dj)
-        .sum();
+    let kind = scene.body.lattice();
+    let st = crate::scene::stencil(kind, scene.body.horizon_factor());
     let columns = (scene.body.size() / scene.body.spacing()).round();
-    (f64::from(per_column) * columns) as usize
+    match kind {
+        crate::components::LatticeKind::Square => {
+            let per_column: i32 = st.iter().filter(|&&(_, dj)| dj > 0).map(|&(_, dj)| dj).sum();
+            (f64::from(per_column) * columns) as usize
+        }
+        crate::components::LatticeKind::Triangular => {
+            let per_length: f64 = st.iter().map(|&(i, j)| kind.offset(i, j).0.abs()).sum::<f64>() / 2.0;
+            (per_length * columns) as usize
+        }
+    }
 }

@@ -4,14 +4,17 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The current scene format version.
-pub const SCENE_VERSION: u32 = 1;
+/// The current scene format version. Version 2 made the triangular lattice the default of a
+/// body that names none; a version-1 scene keeps the square grid it was written for
+/// ([`Scene::migrate`]), so it gives the results it gave.
+pub const SCENE_VERSION: u32 = 2;
 
 /// One test: a body, its material and defects, how it is loaded and when it ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Format version; must be [`SCENE_VERSION`].
+    /// Format version: [`SCENE_VERSION`], or 1 (read as a square-grid body where the body
+    /// names no lattice).
     pub version: u32,
     /// Name used for the output folder (`out/<name>`).
     #[serde(default = "default_name")]
@@ -64,20 +67,32 @@ fn default_name() -> String {
     "scene".into()
 }
 
+pub use crate::components::LatticeKind;
+
 /// The particle's shape and discretization.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Body {
-    /// A disk centred on the origin, meshed by a square grid of spacing `diameter / nodes_per_diameter`
-    /// (nodes at integer multiples of the spacing, inside or on the circle).
+    /// A disk centred on the origin, meshed by a lattice of spacing `dx = diameter /
+    /// nodes_per_diameter` (one node per area `dx²`; the lattice points inside or on the circle).
     Disk {
         /// Diameter `D` (m).
         diameter: f64,
         /// `D / dx`; the reference study uses 256.
         nodes_per_diameter: u32,
-        /// Horizon `h` in units of the grid spacing (default 3.015: 28 bonds per interior node).
+        /// The lattice (default `Triangular`, elastically isotropic; `Square` is the reference
+        /// study's grid). A version-1 scene without it is on the `Square` grid.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        lattice: Option<LatticeKind>,
+        /// Horizon `h` in units of the spacing `dx` (default 3.015: 28 bonds per interior node
+        /// on the square lattice, 30 on the triangular one).
         #[serde(default = "default_horizon_factor")]
         horizon_factor: f64,
+        /// Horizon `h` in metres, instead of `horizon_factor`: fixes the material's length
+        /// scale whatever the resolution, so refining the grid at a fixed horizon
+        /// (m-convergence) is a `nodes_per_diameter` sweep. Default `None`: `horizon_factor·dx`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        horizon: Option<f64>,
         /// Angle (degrees, counter-clockwise) of the grid relative to the plates and the defects
         /// (default 0). The node set is the grid's disk rotated about the centre, so a rotation
         /// turns the loading direction relative to the grid and leaves the sample (disk, defects,
@@ -85,25 +100,36 @@ pub enum Body {
         #[serde(default)]
         grid_rotation: f64,
     },
-    /// A rectangle centred on the origin, meshed by a square grid of spacing `spacing`: one node per
-    /// `spacing²` cell, `width/spacing` columns and `height/spacing` rows (both whole numbers), at
-    /// integer multiples of the spacing (so exactly centred when both counts are odd). For the
-    /// tension and wave tests of the verification suite.
+    /// A rectangle centred on the origin, for the tension and wave tests of the verification
+    /// suite. On the square lattice: one node per `spacing²` cell, `width/spacing` columns and
+    /// `height/spacing` rows (both whole numbers), at integer multiples of the spacing (so exactly
+    /// centred when both counts are odd). On the triangular lattice: rows `a·√3/2` apart, each of
+    /// `width/a` nodes `a` apart (`a = 1.0746·spacing`, both counts rounded), alternate rows
+    /// shifted by `a/2`.
     Rect {
         /// Extent along x (m).
         width: f64,
         /// Extent along y (m).
         height: f64,
-        /// Grid spacing `dx` (m).
+        /// Spacing `dx` (m): one node per `dx²`.
         spacing: f64,
-        /// Horizon `h` in units of the grid spacing (default 3.015).
+        /// The lattice (default as for a disk).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        lattice: Option<LatticeKind>,
+        /// Horizon `h` in units of the spacing (default 3.015).
         #[serde(default = "default_horizon_factor")]
         horizon_factor: f64,
+        /// Horizon in metres, instead of `horizon_factor` (default `None`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        horizon: Option<f64>,
     },
 }
 
+/// The horizon factor a body gets without one: 3.015 spacings.
+pub const DEFAULT_HORIZON_FACTOR: f64 = 3.015;
+
 fn default_horizon_factor() -> f64 {
-    3.015
+    DEFAULT_HORIZON_FACTOR
 }
 
 impl Body {
@@ -118,12 +144,31 @@ impl Body {
             Body::Rect { spacing, .. } => *spacing,
         }
     }
-    /// The horizon factor `h / dx`.
+    /// The horizon factor `h / dx`: the given factor, or the horizon in metres over the spacing.
     pub fn horizon_factor(&self) -> f64 {
         match self {
-            Body::Disk { horizon_factor, .. } | Body::Rect { horizon_factor, .. } => {
-                *horizon_factor
+            Body::Disk {
+                horizon_factor,
+                horizon,
+                ..
             }
+            | Body::Rect {
+                horizon_factor,
+                horizon,
+                ..
+            } => horizon.map_or(*horizon_factor, |h| h / self.spacing()),
+        }
+    }
+    /// The lattice (the default where the body names none).
+    pub fn lattice(&self) -> LatticeKind {
+        match self {
+            Body::Disk { lattice, .. } | Body::Rect { lattice, .. } => lattice.unwrap_or_default(),
+        }
+    }
+    /// The lattice field itself, to set it.
+    pub fn lattice_mut(&mut self) -> &mut Option<LatticeKind> {
+        match self {
+            Body::Disk { lattice, .. } | Body::Rect { lattice, .. } => lattice,
         }
     }
     /// A characteristic size (m): the disk's diameter, the rectangle's longer side. It sets the
@@ -142,7 +187,8 @@ impl Body {
             Body::Rect { .. } => 0.0,
         }
     }
-    /// Grid columns and rows of a rectangle (`None` for a disk).
+    /// Grid columns and rows of a rectangle (`None` for a disk): its extents over the column
+    /// pitch and the row pitch of its lattice.
     pub fn rect_cells(&self) -> Option<(u32, u32)> {
         match self {
             Body::Rect {
@@ -150,10 +196,16 @@ impl Body {
                 height,
                 spacing,
                 ..
-            } => Some((
-                (width / spacing).round() as u32,
-                (height / spacing).round() as u32,
-            )),
+            } => {
+                let (cx, cy) = match self.lattice() {
+                    LatticeKind::Square => (*spacing, *spacing),
+                    LatticeKind::Triangular => {
+                        let a = crate::components::TRIANGULAR_PITCH * spacing;
+                        (a, 0.5 * 3.0f64.sqrt() * a)
+                    }
+                };
+                Some(((width / cx).round() as u32, (height / cy).round() as u32))
+            }
             Body::Disk { .. } => None,
         }
     }

@@ -62,11 +62,11 @@ impl Scene {
     /// # Errors
     /// [`SceneError::Invalid`] naming the first field at fault.
     pub fn validate(&self) -> Result<(), SceneError> {
-        if self.version != SCENE_VERSION {
+        if !(1..=SCENE_VERSION).contains(&self.version) {
             return Err(bad(
                 "version",
                 format!(
-                    "this perigrain reads scene version {SCENE_VERSION}, got {}",
+                    "this perigrain reads scene versions 1 to {SCENE_VERSION}, got {}",
                     self.version
                 ),
             ));
@@ -90,8 +90,8 @@ impl Scene {
             Body::Disk {
                 diameter,
                 nodes_per_diameter,
-                horizon_factor,
                 grid_rotation,
+                ..
             } => {
                 positive("body.diameter", diameter)?;
                 if !(4..=20_000).contains(&nodes_per_diameter) {
@@ -106,21 +106,31 @@ impl Scene {
                         format!("expected an angle in degrees within ±360, got {grid_rotation}"),
                     ));
                 }
-                (diameter, nodes_per_diameter, horizon_factor)
+                (diameter, nodes_per_diameter, self.body.horizon_factor())
             }
             Body::Rect {
                 width,
                 height,
                 spacing,
-                horizon_factor,
+                ..
             } => {
                 positive("body.width", width)?;
                 positive("body.height", height)?;
                 positive("body.spacing", spacing)?;
-                for (field, side) in [("body.width", width), ("body.height", height)] {
-                    let n = side / spacing;
+                // A square grid must fit the sides exactly (the tests that use it need exact
+                // ends); a triangular one rounds its counts, its sides being zigzags anyway.
+                let (cx, cy) = match self.body.lattice() {
+                    super::LatticeKind::Square => (spacing, spacing),
+                    super::LatticeKind::Triangular => {
+                        let a = crate::components::TRIANGULAR_PITCH * spacing;
+                        (a, 0.5 * 3.0f64.sqrt() * a)
+                    }
+                };
+                let exact = self.body.lattice() == super::LatticeKind::Square;
+                for (field, side, pitch) in [("body.width", width, cx), ("body.height", height, cy)] {
+                    let n = side / pitch;
                     if !(n.is_finite() && (4.0..=20_000.5).contains(&n))
-                        || (n - n.round()).abs() > 1e-6 * n
+                        || (exact && (n - n.round()).abs() > 1e-6 * n)
                     {
                         return Err(bad(
                             field,
@@ -135,12 +145,44 @@ impl Scene {
                 let equivalent = (f64::from(nx) * f64::from(ny) / std::f64::consts::FRAC_PI_4)
                     .sqrt()
                     .ceil() as u32;
-                (width.max(height), equivalent, horizon_factor)
+                (width.max(height), equivalent, self.body.horizon_factor())
             }
         };
+        let given_factor = match self.body {
+            Body::Disk {
+                horizon_factor,
+                horizon,
+                ..
+            }
+            | Body::Rect {
+                horizon_factor,
+                horizon,
+                ..
+            } => {
+                if let Some(h) = horizon {
+                    positive("body.horizon", h)?;
+                }
+                (horizon, horizon_factor)
+            }
+        };
+        if let (Some(_), f) = given_factor
+            && f != super::DEFAULT_HORIZON_FACTOR
+        {
+            return Err(bad(
+                "body.horizon",
+                format!(
+                    "give the horizon either in metres (`horizon`) or in spacings (`horizon_factor`), \
+                     not both (horizon_factor = {f})"
+                ),
+            ));
+        }
         if !(horizon_factor.is_finite() && (1.0..=10.0).contains(&horizon_factor)) {
             return Err(bad(
-                "body.horizon_factor",
+                if given_factor.0.is_some() {
+                    "body.horizon"
+                } else {
+                    "body.horizon_factor"
+                },
                 format!("expected 1 to 10 grid spacings, got {horizon_factor}"),
             ));
         }

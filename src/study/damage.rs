@@ -11,7 +11,7 @@ use std::path::Path;
 use image::{ImageBuffer, LumaA};
 
 use super::StudyError;
-use crate::components::{Bonds, Lattice};
+use crate::components::{Bonds, Lattice, LatticeKind};
 use crate::discretize::lattice_from_cells;
 
 /// A decoded damage field.
@@ -77,11 +77,12 @@ impl DamageField {
         super::table::write_atomic(path, &bytes)
     }
 
-    /// Reads a field written by [`DamageField::write_png`].
+    /// Reads a field written by [`DamageField::write_png`] for a body on the lattice `kind` (the
+    /// PNG holds the grid cells, not which lattice they are of: the study's scene says).
     ///
     /// # Errors
     /// I/O and decoding errors.
-    pub fn read_png(path: &Path) -> Result<DamageField, StudyError> {
+    pub fn read_png(path: &Path, kind: LatticeKind) -> Result<DamageField, StudyError> {
         let img = image::open(path)
             .map_err(|e| StudyError::io(path, std::io::Error::other(e)))?
             .into_luma_alpha16();
@@ -100,7 +101,7 @@ impl DamageField {
             }
         }
         Ok(DamageField {
-            lattice: lattice_from_cells(cell, 1.0),
+            lattice: lattice_from_cells(kind, cell, 1.0),
             broken,
             initial,
         })

@@ -302,7 +302,11 @@ fn damage_analysis(m: &Merged, thresholds: &[f64], t_scene: f64) -> BTreeMap<Tes
         .collect();
     keys.par_iter()
         .filter_map(|(key, path)| {
-            let field = DamageField::read_png(path).ok()?;
+            let kind = match key {
+                TestKey::Sample { point, .. } => m.plan.points[*point].scene.body.lattice(),
+                TestKey::Reference(r) => m.plan.references[*r].body.lattice(),
+            };
+            let field = DamageField::read_png(path, kind).ok()?;
             let d = field.damage();
             let counts = thresholds
                 .iter()

@@ -418,7 +418,12 @@ pub fn run_test(
         crate::scene::Defects::Random { d_over_d0, .. } => Some(d_over_d0),
         _ => None,
     };
+    let grid_rotation = match scene.body {
+        Body::Disk { grid_rotation, .. } => grid_rotation,
+        _ => 0.0,
+    };
     let mut row = TestRow {
+        grid_rotation,
         kind: kind.into(),
         point,
         d_over_d0,
@@ -506,7 +511,6 @@ fn lattice(sim: &Sim) -> &Lattice {
 pub fn defects_cracked(sim: &Sim) -> usize {
     let (nodes, bonds) = sim.body();
     let lattice = lattice(sim);
-    let dx = lattice.spacing;
     let h = sim.derived().horizon;
     let Some(mut q) = sim.world.try_query::<&Defect>() else {
         return 0;
@@ -514,10 +518,8 @@ pub fn defects_cracked(sim: &Sim) -> usize {
     q.iter(&sim.world)
         .filter(|d| d.inside)
         .filter(|d| {
-            let lo = d.a.min(d.b) - h;
-            let hi = d.a.max(d.b) + h;
-            let (i0, i1) = ((lo.x / dx).floor() as i32, (hi.x / dx).ceil() as i32);
-            let (j0, j1) = ((lo.y / dx).floor() as i32, (hi.y / dx).ceil() as i32);
+            // The defect is in the plates' frame; the lattice turns its box into grid cells.
+            let ([i0, j0], [i1, j1]) = lattice.cells_near(d.a, d.b, h);
             (j0..=j1).any(|j| {
                 (i0..=i1).any(|i| {
                     let Some(node) = lattice.node_at(i, j) else {

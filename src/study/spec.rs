@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::StudyError;
-use crate::scene::{Defects, Loading, Normal, Scene, SceneError};
+use crate::scene::{Body, Defects, LatticeKind, Loading, Normal, Scene, SceneError};
 
 /// The current study format version.
 pub const STUDY_VERSION: u32 = 1;
@@ -44,6 +44,30 @@ pub struct Study {
     /// Bootstrap resamples of the confidence intervals (default 1000).
     #[serde(default = "default_bootstrap")]
     pub bootstrap: u32,
+    /// How each sample's grid is turned relative to the loading (default `Fixed`).
+    #[serde(default)]
+    pub orientation: Orientation,
+}
+
+/// How a study's samples are oriented on the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Orientation {
+    /// Every sample at the point's `grid_rotation` (the base's, or a `GridRotation` axis's).
+    #[default]
+    Fixed,
+    /// Every sample turned by its own angle, uniform in [0°, 360°) and drawn from the sample's
+    /// seed ([`sample_rotation`]), so that a study averages over orientations on any lattice.
+    /// The angle is in `tests.csv`; the defect-free references keep the point's orientation.
+    Random,
+}
+
+/// The grid rotation (degrees, in [0, 360)) of the sample seeded `seed` under
+/// [`Orientation::Random`]: `mix(seed ^ 0xA076_1D64_78BD_642F)`'s top 53 bits as a fraction of a
+/// turn (SplitMix64's finalizer, as [`sample_seed`]); independent of the defect draws, which use
+/// the seed itself.
+pub fn sample_rotation(seed: u64) -> f64 {
+    let h = mix(seed ^ 0xA076_1D64_78BD_642F);
+    (h >> 11) as f64 / (1u64 << 53) as f64 * 360.0
 }
 
 fn default_name() -> String {
@@ -83,6 +107,22 @@ pub enum Axis {
     DampingRatio(Vec<f64>),
     /// Impact speed (m/s) of an impact test; the base must have an `Impact` loading.
     ImpactSpeed(Vec<f64>),
+    /// Grid rotation (degrees) of a disk relative to the loading.
+    GridRotation(Vec<f64>),
+    /// The lattice of the body.
+    Lattice(Vec<LatticeKind>),
+    /// Horizon in metres, whatever the resolution (with a `NodesPerDiameter` axis:
+    /// m-convergence at a fixed material length).
+    Horizon(Vec<f64>),
+    /// Horizon in units of the spacing (the horizon shrinks with the spacing).
+    HorizonFactor(Vec<f64>),
+    /// Coulomb friction coefficient of the contacts.
+    Friction(Vec<f64>),
+    /// A true size change of a disk (m): the diameter, with the spacing, the horizon in metres
+    /// and the random defect population in metres (density and lengths) all kept, so the node
+    /// count grows as `D²` and `D/D0` as `D`. What the `DOverD0` axis stands for when nothing but
+    /// the defects sets a length.
+    Diameter(Vec<f64>),
 }
 
 /// One value of one axis.
@@ -104,6 +144,18 @@ pub enum AxisValue {
     DampingRatio(f64),
     /// Impact speed (m/s).
     ImpactSpeed(f64),
+    /// Grid rotation (degrees).
+    GridRotation(f64),
+    /// Lattice.
+    Lattice(LatticeKind),
+    /// Horizon (m).
+    Horizon(f64),
+    /// Horizon factor.
+    HorizonFactor(f64),
+    /// Friction coefficient.
+    Friction(f64),
+    /// Diameter (m).
+    Diameter(f64),
 }
 
 impl Axis {
@@ -118,6 +170,12 @@ impl Axis {
             Axis::DefectModulus(_) => "defect modulus ratio",
             Axis::DampingRatio(_) => "damping ratio",
             Axis::ImpactSpeed(_) => "impact speed (m/s)",
+            Axis::GridRotation(_) => "grid rotation (degrees)",
+            Axis::Lattice(_) => "lattice",
+            Axis::Horizon(_) => "horizon (m)",
+            Axis::HorizonFactor(_) => "horizon / dx",
+            Axis::Friction(_) => "friction coefficient",
+            Axis::Diameter(_) => "diameter (m)",
         }
     }
     /// Its values.
@@ -133,6 +191,12 @@ impl Axis {
             Axis::DefectModulus(v) => v.iter().map(|&x| AxisValue::DefectModulus(x)).collect(),
             Axis::DampingRatio(v) => v.iter().map(|&x| AxisValue::DampingRatio(x)).collect(),
             Axis::ImpactSpeed(v) => v.iter().map(|&x| AxisValue::ImpactSpeed(x)).collect(),
+            Axis::GridRotation(v) => v.iter().map(|&x| AxisValue::GridRotation(x)).collect(),
+            Axis::Lattice(v) => v.iter().map(|&x| AxisValue::Lattice(x)).collect(),
+            Axis::Horizon(v) => v.iter().map(|&x| AxisValue::Horizon(x)).collect(),
+            Axis::HorizonFactor(v) => v.iter().map(|&x| AxisValue::HorizonFactor(x)).collect(),
+            Axis::Friction(v) => v.iter().map(|&x| AxisValue::Friction(x)).collect(),
+            Axis::Diameter(v) => v.iter().map(|&x| AxisValue::Diameter(x)).collect(),
         }
     }
     fn len(&self) -> usize {
@@ -148,7 +212,16 @@ impl AxisValue {
             | AxisValue::PlateSpeed(x)
             | AxisValue::DefectCount(x)
             | AxisValue::DampingRatio(x)
-            | AxisValue::ImpactSpeed(x) => x,
+            | AxisValue::ImpactSpeed(x)
+            | AxisValue::GridRotation(x)
+            | AxisValue::Horizon(x)
+            | AxisValue::HorizonFactor(x)
+            | AxisValue::Friction(x)
+            | AxisValue::Diameter(x) => x,
+            AxisValue::Lattice(k) => match k {
+                LatticeKind::Square => 0.0,
+                LatticeKind::Triangular => 1.0,
+            },
             AxisValue::NodesPerDiameter(n) => f64::from(n),
             AxisValue::DefectLength(n) | AxisValue::DefectModulus(n) => n.mean,
         }
@@ -164,6 +237,12 @@ impl AxisValue {
             AxisValue::DefectModulus(n) => format!("modulus=N({},{})", n.mean, n.std),
             AxisValue::DampingRatio(x) => format!("damping={x}"),
             AxisValue::ImpactSpeed(x) => format!("v={x}"),
+            AxisValue::GridRotation(x) => format!("rot={x}"),
+            AxisValue::Lattice(k) => format!("lattice={}", k.name()),
+            AxisValue::Horizon(x) => format!("h={x}"),
+            AxisValue::HorizonFactor(x) => format!("m={x}"),
+            AxisValue::Friction(x) => format!("mu={x}"),
+            AxisValue::Diameter(x) => format!("D={x}"),
         }
     }
     /// Sets this value in `scene`.
@@ -174,7 +253,7 @@ impl AxisValue {
             AxisValue::DefectLength(n) => *random(scene)?.2 = n,
             AxisValue::DefectModulus(n) => *random(scene)?.3 = n,
             AxisValue::NodesPerDiameter(n) => match &mut scene.body {
-                crate::scene::Body::Disk {
+                Body::Disk {
                     nodes_per_diameter, ..
                 } => *nodes_per_diameter = n,
                 _ => return Err("needs a base scene with a `Disk` body".into()),
@@ -188,6 +267,67 @@ impl AxisValue {
                 Loading::Impact { speed, .. } => *speed = v,
                 _ => return Err("needs a base scene with an `Impact` loading".into()),
             },
+            AxisValue::GridRotation(x) => match &mut scene.body {
+                Body::Disk { grid_rotation, .. } => *grid_rotation = x,
+                _ => return Err("needs a base scene with a `Disk` body".into()),
+            },
+            AxisValue::Lattice(k) => *scene.body.lattice_mut() = Some(k),
+            AxisValue::Horizon(x) => match &mut scene.body {
+                Body::Disk {
+                    horizon,
+                    horizon_factor,
+                    ..
+                }
+                | Body::Rect {
+                    horizon,
+                    horizon_factor,
+                    ..
+                } => {
+                    *horizon = Some(x);
+                    *horizon_factor = crate::scene::DEFAULT_HORIZON_FACTOR;
+                }
+            },
+            AxisValue::HorizonFactor(x) => match &mut scene.body {
+                Body::Disk {
+                    horizon,
+                    horizon_factor,
+                    ..
+                }
+                | Body::Rect {
+                    horizon,
+                    horizon_factor,
+                    ..
+                } => {
+                    *horizon = None;
+                    *horizon_factor = x;
+                }
+            },
+            AxisValue::Friction(x) => scene.contact.friction = x,
+            AxisValue::Diameter(x) => {
+                let h = scene.body.horizon_factor() * scene.body.spacing();
+                let Body::Disk {
+                    diameter,
+                    nodes_per_diameter,
+                    horizon,
+                    horizon_factor,
+                    ..
+                } = &mut scene.body
+                else {
+                    return Err("needs a base scene with a `Disk` body".into());
+                };
+                let ratio = x / *diameter;
+                let n = (f64::from(*nodes_per_diameter) * ratio).round();
+                if !(4.0..=20_000.0).contains(&n) {
+                    return Err(format!("D = {x} m needs {n} nodes per diameter at the base's spacing"));
+                }
+                *diameter = x;
+                *nodes_per_diameter = n as u32;
+                *horizon = Some(h);
+                *horizon_factor = crate::scene::DEFAULT_HORIZON_FACTOR;
+                if let Defects::Random { d_over_d0, .. } = &mut scene.defects {
+                    *d_over_d0 *= ratio;
+                }
+            }
         }
         Ok(())
     }
@@ -407,12 +547,16 @@ impl Study {
         text: &str,
         base: impl Fn(&str) -> Result<Scene, Box<SceneError>>,
     ) -> Result<Study, StudyError> {
-        let mut study: Study = ron::from_str(text).map_err(|source| StudyError::Parse {
+        let mut study: Study = crate::scene::ron_options()
+            .from_str(text).map_err(|source| StudyError::Parse {
             path: PathBuf::from("<string>"),
             source: Box::new(source),
         })?;
-        if let Base::Path(p) = &study.base {
-            study.base = Base::Inline(Box::new(base(p).map_err(StudyError::Base)?));
+        match &mut study.base {
+            Base::Path(p) => {
+                study.base = Base::Inline(Box::new(base(p).map_err(StudyError::Base)?));
+            }
+            Base::Inline(scene) => scene.migrate(),
         }
         study.plan()?;
         Ok(study)
@@ -473,6 +617,12 @@ impl Study {
             return Err(invalid(
                 "reference",
                 format!("expected σ_th > 0 Pa, got {v}"),
+            ));
+        }
+        if self.orientation == Orientation::Random && !matches!(base.body, Body::Disk { .. }) {
+            return Err(invalid(
+                "orientation",
+                "Random turns a disk's grid: needs a base scene with a `Disk` body",
             ));
         }
         let mut seen = Vec::new();
@@ -618,6 +768,11 @@ impl Plan {
                 let mut s = p.scene.clone();
                 s.seed = self.seed(key);
                 s.name = format!("{}_s{sample:05}", s.name);
+                if self.study.orientation == Orientation::Random
+                    && let Body::Disk { grid_rotation, .. } = &mut s.body
+                {
+                    *grid_rotation = sample_rotation(s.seed);
+                }
                 s
             }
         }

@@ -72,6 +72,10 @@ pub struct TestRow {
     pub wall_seconds: f64,
     /// Threads the test ran on.
     pub threads: usize,
+    /// Rotation of the grid relative to the loading (degrees). Last, and optional when read,
+    /// so that files written before it existed still read (as 0).
+    #[serde(default)]
+    pub grid_rotation: f64,
 }
 
 impl TestRow {
@@ -135,7 +139,16 @@ fn example() -> TestRow {
         failure: String::new(),
         wall_seconds: 0.0,
         threads: 0,
+        grid_rotation: 0.0,
     }
+}
+
+/// The header of files written before the `grid_rotation` column: still read.
+fn header_without_rotation() -> String {
+    header()
+        .strip_suffix(",grid_rotation")
+        .expect("grid_rotation is the last column")
+        .to_string()
 }
 
 /// One CSV line (with its newline) for `row`; newlines in text fields become spaces, so every
@@ -191,7 +204,7 @@ pub fn read_rows(path: &Path) -> Result<ReadRows, StudyError> {
     let Some(first) = lines.first() else {
         return Ok(out);
     };
-    if first.trim_end() != header() {
+    if first.trim_end() != header() && first.trim_end() != header_without_rotation() {
         return Err(StudyError::Table {
             path: path.into(),
             message: format!(

@@ -508,19 +508,30 @@ pub fn accumulate_bond_forces(mut bodies: Query<(&mut Nodes, &mut Bonds)>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::components::LatticeKind;
     use crate::discretize::{build_bonds, disk_lattice};
     use crate::scene::stencil;
 
     #[test]
     fn grid_kernel_gives_the_csr_sums() {
-        let lattice = disk_lattice(24, 0.1);
-        let mut bonds = build_bonds(&lattice, &stencil(3.015), 1.5);
+        kernel_matches_csr(LatticeKind::Square);
+    }
+
+    #[test]
+    fn grid_kernel_gives_the_csr_sums_on_the_triangular_lattice() {
+        kernel_matches_csr(LatticeKind::Triangular);
+    }
+
+    fn kernel_matches_csr(kind: LatticeKind) {
+        let lattice = disk_lattice(kind, 24, 0.1);
+        let mut bonds = build_bonds(&lattice, &stencil(kind, 3.015), 1.5);
         // Distort the body and break and weaken some bonds.
         let pos: Vec<Vector> = lattice
             .cell
             .iter()
-            .map(|c| {
-                let (i, j) = (f64::from(c[0]), f64::from(c[1]));
+            .map(|&c| {
+                let p = lattice.position(c);
+                let (i, j) = (p.x / 0.1, p.y / 0.1);
                 Vector::new(
                     0.1 * i * (1.0 + 1e-3 * (0.3 * j).sin()),
                     0.1 * j * (1.0 - 2e-3 * (0.2 * i).cos()),

@@ -117,6 +117,78 @@ pub fn run_tension(scene: &Scene) -> TensionMeasure {
     }
 }
 
+/// The grid orientations (degrees) at which cases 1 and 2 measure the moduli of the family.
+pub const DIRECTIONS: [Real; 4] = [0.0, 15.0, 30.0, 45.0];
+
+/// Young's modulus and Poisson's ratio for uniaxial stress along the loading axis x, on a disk
+/// of the lattice, horizon and material of `s` whose grid is turned by `degrees`: the static
+/// stress of the nodes more than two horizons inside the edge under three uniform strains
+/// (`ε_xx`, `ε_yy`, `γ_xy` of 1e-6: linear to 1e-6) gives the stiffness `C` in the loading frame,
+/// and its inverse `S` gives `E = 1/S11`, `ν = −S12/S11`. The engine's own bonds and virial
+/// stress, with no dynamics: what a grid orientation does to the elastic response.
+pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
+    let mut d = s.clone();
+    let spacing = s.body.spacing();
+    d.body = Body::Disk {
+        diameter: 64.0 * spacing,
+        nodes_per_diameter: 64,
+        lattice: Some(s.body.lattice()),
+        horizon_factor: s.body.horizon_factor(),
+        horizon: None,
+        grid_rotation: degrees,
+    };
+    d.defects = crate::scene::Defects::None;
+    d.loading = Loading::Brazilian {
+        plate_speed: 0.1,
+        approach: crate::scene::Approach::Constant,
+    };
+    let mut sim = Sim::from_scene(&d).expect("a valid disk");
+    let h = sim.derived().horizon;
+    let r_in = 32.0 * spacing - 2.0 * h;
+    let (nodes, bonds) = sim.body();
+    let ref_pos = nodes.ref_pos.clone();
+    let inner: Vec<usize> = (0..ref_pos.len())
+        .filter(|&i| ref_pos[i].length() < r_in)
+        .collect();
+    let e = 1e-6;
+    let mut c = [[0.0; 3]; 3];
+    for (k, strain) in [[e, 0.0, 0.0], [0.0, e, 0.0], [0.0, 0.0, e]].iter().enumerate() {
+        // Engineering shear: u = (ε_xx x + γ/2 y, γ/2 x + ε_yy y).
+        let pos: Vec<crate::math::Vector> = ref_pos
+            .iter()
+            .map(|p| {
+                *p + crate::math::Vector::new(
+                    strain[0] * p.x + 0.5 * strain[2] * p.y,
+                    0.5 * strain[2] * p.x + strain[1] * p.y,
+                )
+            })
+            .collect();
+        let stress = virial_stress(&pos, bonds, spacing * spacing);
+        for comp in 0..3 {
+            let mean = inner.iter().map(|&i| stress[i][comp]).sum::<Real>() / inner.len() as Real;
+            c[comp][k] = mean / e;
+        }
+    }
+    let _ = &mut sim;
+    let inv = invert3(c);
+    (1.0 / inv[0][0], -inv[0][1] / inv[0][0])
+}
+
+fn invert3(m: [[Real; 3]; 3]) -> [[Real; 3]; 3] {
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let (r0, r1) = ((j + 1) % 3, (j + 2) % 3);
+            let (c0, c1) = ((i + 1) % 3, (i + 2) % 3);
+            out[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+        }
+    }
+    out
+}
+
 /// The tension scene of `mode`: the file's (Full) or a smaller rectangle with the same spacing,
 /// grips and strain (Quick).
 pub fn tension_scene(mode: Mode) -> Scene {
@@ -191,6 +263,31 @@ pub fn youngs_modulus_case(calibrated: &Scene, expected_e: Real) -> CaseReport {
         "apparent E / bulk E (surface layers)",
         mc.apparent_modulus / mc.youngs_modulus,
         1.0,
+    ));
+    let directional: Vec<(Real, Real)> = DIRECTIONS
+        .iter()
+        .map(|&a| (a, directional_moduli(&calibrated, a).0))
+        .collect();
+    let e0 = directional[0].1;
+    let spread = directional
+        .iter()
+        .map(|p| (p.1 / e0 - 1.0).abs())
+        .fold(0.0, Real::max);
+    r.check(Check::new(
+        "E along 15°, 30°, 45° of the grid vs 0°: largest |change|",
+        spread,
+        0.01,
+        Tolerance::Below,
+    ));
+    r.note(format!(
+        "E along the grid at {}: {} (uniform strains on a 64-node disk, interior stress; {} lattice).",
+        DIRECTIONS.map(|a| format!("{a}°")).join(", "),
+        directional
+            .iter()
+            .map(|p| format!("{:.5}·E", p.1 / expected_e))
+            .collect::<Vec<_>>()
+            .join(", "),
+        calibrated.body.lattice().name()
     ));
     let (fr, fl) = mc.grip_forces;
     r.check(Check::new(
@@ -286,6 +383,29 @@ pub fn poisson_ratio_case(s: &Scene) -> CaseReport {
         m.poisson_ratio,
         d.family.poisson_ratio,
         Tolerance::Relative(0.02),
+    ));
+    let directional: Vec<(Real, Real)> = DIRECTIONS
+        .iter()
+        .map(|&a| (a, directional_moduli(s, a).1))
+        .collect();
+    let nu0 = directional[0].1;
+    r.check(Check::new(
+        "ν along 15°, 30°, 45° of the grid vs 0°: largest |change|",
+        directional
+            .iter()
+            .map(|p| (p.1 / nu0 - 1.0).abs())
+            .fold(0.0, Real::max),
+        0.01,
+        Tolerance::Below,
+    ));
+    r.note(format!(
+        "ν along the grid at {}: {}.",
+        DIRECTIONS.map(|a| format!("{a}°")).join(", "),
+        directional
+            .iter()
+            .map(|p| format!("{:.5}", p.1))
+            .collect::<Vec<_>>()
+            .join(", ")
     ));
     r.check(Check::info(
         "σyy / σxx in the bulk (uniaxial stress)",

@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 
 use crate::discretize::segments_cross;
 use crate::math::{Real, Vector};
-use crate::scene::{Derived, EdgeWeights, Micromodulus, Scene, edge_weight, stencil};
+use crate::scene::{Derived, EdgeWeights, LatticeKind, Micromodulus, Scene, edge_weight, stencil};
 use crate::sim::Sim;
 
 use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
@@ -25,12 +25,18 @@ use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene
 pub const CUT_SAMPLING_ERROR: Real = 0.01;
 
 /// `G_family/G` of a cut whose normal makes `angle` (radians) with x, from the stencil.
-pub fn family_ratio(horizon_factor: Real, weights: EdgeWeights, angle: Real) -> Real {
+pub fn family_ratio(
+    kind: LatticeKind,
+    horizon_factor: Real,
+    weights: EdgeWeights,
+    angle: Real,
+) -> Real {
     let n = Vector::new(angle.cos(), angle.sin());
-    let sum: Real = stencil(horizon_factor)
+    let sum: Real = stencil(kind, horizon_factor)
         .iter()
         .map(|&(i, j)| {
-            let v = Vector::new(f64::from(i), f64::from(j));
+            let (x, y) = kind.offset(i, j);
+            let v = Vector::new(x, y);
             let l = v.length();
             edge_weight(l, horizon_factor, weights) * l * v.dot(n).abs()
         })
@@ -87,6 +93,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
     let d: Derived = sim.derived().clone();
     let hf = s.body.horizon_factor();
     let w = s.material.edge_weights;
+    let kind = s.body.lattice();
     let g = d.fracture_energy;
     let dx = d.spacing;
     let (nodes, _) = sim.body();
@@ -107,7 +114,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
     let curve: Vec<(Real, Real)> = (0..=90)
         .map(|deg| {
             let a = f64::from(deg).to_radians();
-            (f64::from(deg), c_factor * family_ratio(hf, w, a))
+            (f64::from(deg), c_factor * family_ratio(kind, hf, w, a))
         })
         .collect();
     let worst = curve.iter().map(|p| (p.1 - 1.0).abs()).fold(0.0, Real::max);
@@ -119,7 +126,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
         // Off every node: half a spacing along the normal, a little along the line.
         let point = 0.5 * dx * n + 0.123 * dx * n.perp();
         let ratio = cut_energy(&sim, point, n, half_length) / g;
-        let family = c_factor * family_ratio(hf, w, a);
+        let family = c_factor * family_ratio(kind, hf, w, a);
         engine_vs_family = engine_vs_family.max((ratio / family - 1.0).abs());
         measured.push((deg, ratio));
         // The stated discretization error: this direction's quadrature error, plus 1% for the
@@ -145,7 +152,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
     ));
     let mut cal = s.clone();
     cal.material.micromodulus = Micromodulus::Calibrated;
-    let cal_ratio = family_ratio(hf, w, 0.0) / Derived::new(&cal).family.youngs_modulus_ratio;
+    let cal_ratio = family_ratio(kind, hf, w, 0.0) / Derived::new(&cal).family.youngs_modulus_ratio;
     r.check(Check::info(
         "cut at 0°, calibrated c: G_family / G",
         cal_ratio,
@@ -157,8 +164,8 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
         d.critical_stretch,
         2.0 * half_length / dx,
         100.0 * worst,
-        100.0 * (family_ratio(hf, w, 0.0) - 1.0),
-        100.0 * (family_ratio(hf, w, PI / 4.0) - 1.0)
+        100.0 * (family_ratio(kind, hf, w, 0.0) - 1.0),
+        100.0 * (family_ratio(kind, hf, w, PI / 4.0) - 1.0)
     ));
     r.plot = Some(
         Plot::new(
