@@ -115,7 +115,10 @@ fn calibrated_micromodulus_divides_the_analytic_one_by_the_family_modulus() {
 fn rectangle_has_columns_times_rows_nodes_and_tension_pulls_it() {
     let s = validation::scene(scenes::TENSION);
     let (nx, ny) = s.body.rect_cells().unwrap();
-    assert_eq!((nx, ny), (161, 41));
+    // 16.1 × 4.1 mm on the triangular lattice of dx = 0.1 mm: columns a = 1.0746 dx apart
+    // (149.8 → 150), rows a·√3/2 = 0.9306 dx apart (44.06 → 44).
+    assert_eq!(s.body.lattice(), LatticeKind::Triangular);
+    assert_eq!((nx, ny), (150, 44));
     let mut sim = Sim::from_scene(&s).unwrap();
     assert_eq!(sim.body().0.len(), (nx * ny) as usize);
     sim.run_steps(300);
