@@ -65,7 +65,22 @@ const CASES: &[Case] = &[
         6,
         &["unexpected variant", "`square`", "`disk`"],
     ),
+    parse(
+        "unknown_field_approach.ron",
+        11,
+        &["unexpected field", "`betwen`", "`fast`"],
+    ),
     parse("wrong_type_string.ron", 7, &["expected float"]),
+    parse(
+        "integer_given_as_float.ron",
+        6,
+        &["`nodes_per_diameter` takes an integer", "got `96.0`"],
+    ),
+    parse(
+        "integer_given_with_exponent.ron",
+        13,
+        &["`max_steps` takes an integer", "got `2e5`"],
+    ),
     parse(
         "wrong_type_negative_unsigned.ron",
         6,
@@ -188,8 +203,12 @@ const CASES: &[Case] = &[
     ),
     range("defect_coinciding_ends.ron", &["`defects[1]`", "coincide"]),
     range(
-        "defect_modulus_ratio_zero.ron",
-        &["`defects[0].modulus_ratio`", "> 0", "got 0"],
+        "defect_modulus_ratio_above_one.ron",
+        &["`defects[0].modulus_ratio`", "[0, 1]", "stiffen", "got 1.5"],
+    ),
+    range(
+        "defect_random_modulus_above_one.ron",
+        &["`defects.modulus_ratio.mean`", "[0, 1]", "got 1.2"],
     ),
     range(
         "defect_random_negative_length.ron",
@@ -480,4 +499,32 @@ fn good_scenes_pass_check() {
             "{path}: check printed no summary"
         );
     }
+}
+
+#[test]
+fn resume_without_a_checkpoint_names_the_missing_file_once() {
+    // A folder with the scene of a run but no checkpoint (the run had no --checkpoint-every),
+    // and an empty folder: one line each, the OS error once.
+    let with_scene = scratch("resume-no-checkpoint");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/ok/small_intact.ron"),
+        with_scene.join("scene.ron"),
+    )
+    .expect("scene copied");
+    let empty = scratch("resume-empty");
+    let mut results = Vec::new();
+    for (dir, file) in [(&with_scene, "checkpoint.bin"), (&empty, "scene.ron")] {
+        let dir = dir.to_str().expect("UTF-8 path");
+        let out = perigrain(&["run", "--resume", dir, "--quiet"]);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        let mut p = problems(&out, dir, None, &[file, "no such file"]);
+        let os_errors = stderr.to_lowercase().matches("no such file").count();
+        if os_errors != 1 {
+            p.push(format!(
+                "the OS error appears {os_errors} times, expected once"
+            ));
+        }
+        results.push((format!("resume {file} missing"), p, stderr));
+    }
+    assert_none(&results);
 }

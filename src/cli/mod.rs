@@ -85,13 +85,31 @@ pub fn main() -> i32 {
                 eprintln!("error: {se}");
                 return EXIT_BAD_INPUT;
             }
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", render(&e));
             match e.downcast_ref::<CheckpointError>() {
                 Some(ce) if ce.is_bad_input() => EXIT_BAD_INPUT,
                 _ => EXIT_FAILED,
             }
         }
     }
+}
+
+/// `e` and its causes, joined by `: ` as `{e:#}` does, leaving out a cause whose text the
+/// message already holds: errors that name their source in their own message (`cannot read
+/// checkpoint …: No such file …`) would otherwise print it twice.
+fn render(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }
 
 /// A rayon pool of `threads` threads (0: one per core).

@@ -76,7 +76,8 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
                     let centre = Vector::new(rng.random_range(-r..r), rng.random_range(-r..r));
                     let angle: f64 = rng.random_range(0.0..std::f64::consts::PI);
                     let len = positive_normal(&mut rng, length_over_d0) / d_over_d0 * diameter;
-                    let ratio = positive_normal(&mut rng, modulus_ratio);
+                    // Never stiffer than the material: the stable step assumes it.
+                    let ratio = positive_normal(&mut rng, modulus_ratio).min(1.0);
                     let half = 0.5 * len * Vector::new(angle.cos(), angle.sin());
                     Segment {
                         a: centre - half,

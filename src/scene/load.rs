@@ -55,7 +55,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<Scene, SceneError> {
 pub fn from_str(text: &str) -> Result<Scene, SceneError> {
     let scene: Scene = ron::from_str(text).map_err(|source| SceneError::Parse {
         path: PathBuf::from("<string>"),
-        source,
+        source: super::integer_hint::explain(text, source),
     })?;
     scene.validate()?;
     Ok(scene)

@@ -4,6 +4,7 @@
 mod derived;
 mod error;
 mod footprint;
+mod integer_hint;
 mod load;
 mod spawn;
 mod types;

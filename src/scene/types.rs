@@ -247,7 +247,9 @@ pub enum Defects {
         count_at_d0: f64,
         /// Defect length in units of `D0` (reference: mean 0.035, std 0.005).
         length_over_d0: Normal,
-        /// Defect modulus ratio `E_d/E` (reference: mean 0.2, std 0.005).
+        /// Defect modulus ratio `E_d/E` (reference: mean 0.2, std 0.005): the mean in `[0, 1]`
+        /// (0 with std 0: cracks), draws above 1 clamped to 1, since the time step's bound assumes
+        /// defects only weaken bonds.
         modulus_ratio: Normal,
     },
     /// Explicit segments, in metres.
@@ -262,7 +264,8 @@ pub struct DefectSpec {
     pub a: (f64, f64),
     /// The other end (m).
     pub b: (f64, f64),
-    /// `E_d/E` given to every bond that crosses it.
+    /// `E_d/E` given to every bond that crosses it, in `[0, 1]`: 0 cuts those bonds (a crack);
+    /// above 1 is refused, since the time step's bound assumes defects only weaken bonds.
     pub modulus_ratio: f64,
 }
 
@@ -403,6 +406,7 @@ impl Loading {
 /// first bond breaks, with smooth (half-cosine) speed changes so the plate sends no shock into
 /// the particle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Approach {
     /// `plate_speed` from the first step (the reference: what the verification cases use).
     #[default]

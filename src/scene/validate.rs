@@ -55,6 +55,22 @@ fn normal(field: &str, n: &Normal) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// A defect's `E_d/E`: 0 cuts the bonds it crosses; above 1 would stiffen them, and the stable
+/// time step is the intact grid's, which only holds while defects weaken bonds (README § The model).
+fn modulus(field: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!(
+                "expected a modulus ratio E_d/E in [0, 1] (0 cuts the bonds crossing the defect; \
+                 above 1 would stiffen them, which the time step's bound does not allow), got {v}"
+            ),
+        ))
+    }
+}
+
 impl Scene {
     /// Checks every value's type-independent constraints (sign, range, consistency), including a
     /// fixed time step against the stability limit and the memory the body would need.
@@ -178,7 +194,9 @@ impl Scene {
                     ));
                 }
                 normal("defects.length_over_d0", length_over_d0)?;
-                normal("defects.modulus_ratio", modulus_ratio)?;
+                // A zero mean is a population of cracks; the draws are clamped to 1 at spawn.
+                modulus("defects.modulus_ratio.mean", modulus_ratio.mean)?;
+                non_negative("defects.modulus_ratio.std", modulus_ratio.std)?;
             }
             Defects::List(list) => {
                 for (i, d) in list.iter().enumerate() {
@@ -199,7 +217,7 @@ impl Scene {
                     if d.a == d.b {
                         return Err(bad(&f, "the two ends coincide"));
                     }
-                    positive(&format!("{f}.modulus_ratio"), d.modulus_ratio)?;
+                    modulus(&format!("{f}.modulus_ratio"), d.modulus_ratio)?;
                 }
             }
         }

@@ -1,0 +1,188 @@
+//! Every struct and struct variant of the scene format refuses a field it does not know, so a
+//! misspelled field is an error and never a silently applied default.
+//!
+//! The walk: a few valid scenes that between them hold every loading, body, defect kind, time
+//! step and approach are written out in full (every field, struct names included); at each place
+//! where a struct's fields begin, the RON text gets one unknown field, and the loader must refuse
+//! that text with a parse error naming the field. Why it cannot miss a type added later: the
+//! types are read from the source of `src/scene/types.rs` (every `struct Name {` and every
+//! struct variant `Name {` of an enum), and each must be among the struct positions the walk
+//! visited; a new type without a scene exercising it fails this test until one is added here.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use perigrain::checkpoint::scene_text;
+use perigrain::scene::{
+    self, Approach, Body, DefectSpec, Defects, Loading, Normal, Scene, SceneError, TimeStepSpec,
+};
+
+const UNKNOWN: &str = "zz_not_a_field";
+
+fn base() -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/ok/base.ron");
+    scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Valid scenes that between them use every struct and struct variant of the format.
+fn scenes() -> Vec<Scene> {
+    let mut brazilian = base();
+    brazilian.defects = Defects::Random {
+        d_over_d0: 1.0,
+        count_at_d0: 10.0,
+        length_over_d0: Normal {
+            mean: 0.035,
+            std: 0.005,
+        },
+        modulus_ratio: Normal {
+            mean: 0.2,
+            std: 0.005,
+        },
+    };
+    brazilian.loading = Loading::Brazilian {
+        plate_speed: 0.25,
+        approach: Approach::Fast {
+            speed: 4.0,
+            ramp: 2.0,
+            slow_at_load: 0.5,
+            on_first_break: true,
+            between: Some(1.0),
+            intense: 0.015,
+            final_at_load: 0.75,
+        },
+    };
+    let mut tension = base();
+    tension.body = Body::Rect {
+        width: 0.01,
+        height: 0.005,
+        spacing: 0.0005,
+        horizon_factor: 3.015,
+    };
+    tension.loading = Loading::Tension {
+        grip_speed: 0.1,
+        grip_length: 0.001,
+        hold_at: Some(1e-6),
+    };
+    tension.defects = Defects::List(vec![DefectSpec {
+        a: (-0.001, 0.0001),
+        b: (0.001, 0.0001),
+        modulus_ratio: 0.5,
+    }]);
+    tension.time_step = TimeStepSpec::Fixed(1e-9);
+    let with = |loading: Loading| {
+        let mut s = base();
+        s.loading = loading;
+        s
+    };
+    vec![
+        brazilian,
+        tension,
+        with(Loading::Pulse {
+            velocity: 1.0,
+            width: 0.001,
+            centre: 0.0,
+            plane_wave: false,
+        }),
+        with(Loading::Impact {
+            speed: 5.0,
+            angle: 10.0,
+            spin: 0.0,
+            settle_transits: 5.0,
+        }),
+        with(Loading::Shear {
+            normal_force: 1e4,
+            shear_speed: 0.5,
+            servo_speed: 1.0,
+        }),
+    ]
+}
+
+/// Byte offsets just after each `(` that opens named fields (`Name(field: …`), with the name
+/// written before the parenthesis.
+fn struct_positions(text: &str) -> Vec<(usize, String)> {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    text.match_indices('(')
+        .filter_map(|(i, _)| {
+            let after = text[i + 1..].trim_start();
+            let field_len = after.find(|c: char| !ident(c)).unwrap_or(after.len());
+            let opens_fields = field_len > 0
+                && !after.starts_with(|c: char| c.is_ascii_digit())
+                && after[field_len..].trim_start().starts_with(':');
+            let before = &text[..i];
+            let name_start = before.rfind(|c: char| !ident(c)).map_or(0, |k| k + 1);
+            opens_fields.then(|| (i + 1, before[name_start..].to_string()))
+        })
+        .collect()
+}
+
+/// The structs and struct variants declared in `src/scene/types.rs`.
+fn declared_types() -> BTreeSet<String> {
+    let source = include_str!("../src/scene/types.rs");
+    let mut out = BTreeSet::new();
+    let mut in_enum = false;
+    for line in source.lines() {
+        if line.starts_with("pub enum ") {
+            in_enum = true;
+        } else if line.starts_with('}') {
+            in_enum = false;
+        }
+        if let Some(rest) = line.strip_prefix("pub struct ")
+            && let Some(name) = rest.strip_suffix(" {")
+        {
+            out.insert(name.to_string());
+        }
+        // A struct variant: four spaces, a capitalized name, ` {`.
+        if in_enum
+            && let Some(rest) = line.strip_prefix("    ")
+            && let Some(name) = rest.strip_suffix(" {")
+            && name.starts_with(|c: char| c.is_ascii_uppercase())
+            && name.chars().all(|c| c.is_ascii_alphanumeric())
+        {
+            out.insert(name.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn every_struct_of_the_format_refuses_an_unknown_field() {
+    let mut visited = BTreeSet::new();
+    let mut failures = Vec::new();
+    for s in scenes() {
+        let text = scene_text(&s);
+        scene::from_str(&text)
+            .unwrap_or_else(|e| panic!("the walk's scene is invalid: {e}\n{text}"));
+        for (at, name) in struct_positions(&text) {
+            visited.insert(name.clone());
+            let bad = format!("{}{UNKNOWN}: 0, {}", &text[..at], &text[at..]);
+            match scene::from_str(&bad) {
+                Err(SceneError::Parse { source, .. }) => {
+                    let m = source.code.to_string();
+                    if !m.contains(UNKNOWN) {
+                        failures.push(format!("{name}: refused without naming the field: {m}"));
+                    }
+                }
+                Err(e) => failures.push(format!("{name}: refused, but not by the parser: {e}")),
+                Ok(_) => failures.push(format!("{name}: an unknown field was accepted")),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    let missing: Vec<String> = declared_types().difference(&visited).cloned().collect();
+    assert!(
+        missing.is_empty(),
+        "types of src/scene/types.rs that no scene of the walk holds (add one to `scenes()`): {missing:?}"
+    );
+    // The reader of the source found the types it should (a guard on the guard).
+    for t in [
+        "Scene",
+        "Disk",
+        "Rect",
+        "MaterialSpec",
+        "Fast",
+        "Auto",
+        "StopSpec",
+    ] {
+        assert!(declared_types().contains(t), "{t} not found in types.rs");
+    }
+}
