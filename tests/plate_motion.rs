@@ -150,7 +150,13 @@ fn an_approach_slower_than_the_plate_speed_is_refused() {
 
 #[test]
 fn scenes_that_cannot_be_quasi_static_are_warned_about() {
-    let warnings = |s: &Scene| perigrain::scene::warnings(s, Sim::from_scene(s).unwrap().derived());
+    // The 48-node disk does not resolve its defects (1.7 dx long, under the horizon): that
+    // warning has its own tests (src/scene/warnings.rs) and is left out here.
+    let warnings = |s: &Scene| {
+        let mut w = perigrain::scene::warnings(s, Sim::from_scene(s).unwrap().derived());
+        w.retain(|m| !m.contains("shorter than the horizon"));
+        w
+    };
     let fast = |speed: f64| Approach::fast(speed, 5.0);
     let small = ok_scene("small_defective.ron");
     // The 48-node disk: an 8 m/s approach peaks 6% high (its slow-down covers about a third of

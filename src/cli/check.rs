@@ -61,10 +61,19 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     );
     if let Some(t) = d.loading_time {
         println!(
-            "loading time     {:.6e} s = {:.0} steps = {:.1} transit times (estimated plate travel to the peak over the plate speed)",
+            "loading time     {:.6e} s = {:.0} steps = {:.1} transit times (the defect-free splitting load's plate travel at the final plate speed)",
             t,
             t / d.dt,
             t / d.transit_time
+        );
+    }
+    if let Some(e) = crate::scene::estimate_duration(&scene, d) {
+        println!(
+            "test length      about {} steps = {:.6e} s, peak near step {:.0} at about {:.3e} N/m (the plates' speed program on a model of the force and the breaking; README § Scenes)",
+            e.steps,
+            e.end_time,
+            e.peak_time / d.dt,
+            e.peak_force
         );
     }
     println!(

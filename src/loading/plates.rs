@@ -205,7 +205,19 @@ pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpe
         if measured {
             e.insert(Measured);
         }
-        if let Approach::Fast {
+        if let Some(program) = SpeedProgram::of_approach(&speed, normal, 0.5) {
+            plate.velocity = Vector::ZERO;
+            e.insert((plate, program));
+        }
+    }
+}
+
+impl SpeedProgram {
+    /// The program of `speed`'s approach (`None` for [`Approach::Constant`]) for a plate along
+    /// `direction` that moves at `share` of the closing speeds: one half for each of the two
+    /// Brazilian plates, 1 for the closing itself (the step estimate of `perigrain check`).
+    pub fn of_approach(speed: &PlateSpeed, direction: Vector, share: Real) -> Option<Self> {
+        let Approach::Fast {
             speed: fast,
             ramp,
             slow_at_load,
@@ -214,25 +226,24 @@ pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpe
             final_at_load,
             intense,
         } = speed.approach
-        {
-            plate.velocity = Vector::ZERO;
-            let mut program = SpeedProgram::new(
-                normal,
-                0.5 * fast,
-                0.5 * speed.plate_speed,
-                ramp * speed.transit_time,
-                slow_at_load * speed.splitting_load,
-            );
-            program.on_first_break = on_first_break;
-            if let Some(v) = between {
-                program.between = 0.5 * v;
-                program.intense_breaks =
-                    (intense * speed.diametral_cut as f64).ceil().max(1.0) as u64;
-                program.window = speed.transit_time;
-                program.final_at_force = final_at_load * speed.splitting_load;
-            }
-            e.insert((plate, program));
+        else {
+            return None;
+        };
+        let mut program = SpeedProgram::new(
+            direction,
+            share * fast,
+            share * speed.plate_speed,
+            ramp * speed.transit_time,
+            slow_at_load * speed.splitting_load,
+        );
+        program.on_first_break = on_first_break;
+        if let Some(v) = between {
+            program.between = share * v;
+            program.intense_breaks = (intense * speed.diametral_cut as f64).ceil().max(1.0) as u64;
+            program.window = speed.transit_time;
+            program.final_at_force = final_at_load * speed.splitting_load;
         }
+        Some(program)
     }
 }
 

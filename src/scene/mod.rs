@@ -2,6 +2,7 @@
 //! ([`load`], [`Scene::validate`]) and what it implies before anything runs ([`Derived`]).
 
 mod derived;
+mod duration;
 mod error;
 mod footprint;
 mod integer_hint;
@@ -12,6 +13,7 @@ mod validate;
 mod warnings;
 
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, stencil};
+pub use duration::{DurationEstimate, estimate as estimate_duration};
 pub use error::SceneError;
 pub use footprint::Footprint;
 pub use load::{from_bytes, from_str, load};
