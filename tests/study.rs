@@ -372,3 +372,47 @@ fn the_summary_prints_what_the_study_asks_for() {
     );
     assert!(!text.contains("breakage"), "{text}");
 }
+
+/// `fits.json`'s `E·s0` is the study's resolution's: with `Fracture::Energy(G)` fixed,
+/// `s0 = sqrt(4πG/(9Eh))` falls as the horizon grows with fewer nodes per diameter, so a study at
+/// 48 nodes per diameter of a base scene at 256 has `E·s0` sqrt(48/256) = 0.43 times the base's.
+#[test]
+fn fits_report_e_s0_at_the_studys_resolution() {
+    let study = |sweep: &str| {
+        let text = std::fs::read_to_string(TINY)
+            .unwrap()
+            .replace("nodes_per_diameter: 24", "nodes_per_diameter: 256")
+            .replace("sweep: [DOverD0([0.2, 1.0, 4.0])]", sweep);
+        Study::from_str(&text, |_| unreachable!("inline base"))
+            .unwrap()
+            .plan()
+            .unwrap()
+    };
+    let e_s0 = |n: f64| {
+        // E = 70 GPa, G = 5.9 J/m², h = 3.015·D/n with D = 10 mm.
+        let h = 3.015 * 0.01 / n;
+        70e9 * (4.0 * std::f64::consts::PI * 5.9 / (9.0 * 70e9 * h)).sqrt()
+    };
+    let merged = |plan: study::Plan| study::report::Merged {
+        plan,
+        references: Vec::new(),
+        rows: Vec::new(),
+        damage: Default::default(),
+        torn: 0,
+    };
+    let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-12;
+
+    let (fits, _) = study::report::fits(&merged(study(
+        "sweep: [DOverD0([1.0, 4.0]), NodesPerDiameter([48])]",
+    )));
+    let e = fits.e_s0.expect("one resolution");
+    assert!(close(e, e_s0(48.0)), "{e} against {}", e_s0(48.0));
+    assert!(close(e / e_s0(256.0), (48.0f64 / 256.0).sqrt()));
+    assert!(fits.points.iter().all(|p| close(p.e_s0, e_s0(48.0))));
+
+    // Two resolutions: no single value, each point its own.
+    let (fits, _) = study::report::fits(&merged(study("sweep: [NodesPerDiameter([48, 96])]")));
+    assert_eq!(fits.e_s0, None);
+    assert!(close(fits.points[0].e_s0, e_s0(48.0)));
+    assert!(close(fits.points[1].e_s0, e_s0(96.0)));
+}

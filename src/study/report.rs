@@ -148,6 +148,8 @@ pub struct PointFit {
     pub reference: Option<usize>,
     /// `σ_th` used (Pa).
     pub sigma_th: f64,
+    /// `E·s0` of the point's scene (Pa).
+    pub e_s0: f64,
     /// Successful tests.
     pub tests_ok: usize,
     /// Failed tests.
@@ -242,8 +244,10 @@ pub struct Fits {
     pub tests_failed: usize,
     /// The swept axes.
     pub axes: Vec<String>,
-    /// `E·s0` of the base scene (Pa).
-    pub e_s0: f64,
+    /// `E·s0` of the study's points (Pa), from their own scenes: with `Fracture::Energy`, `s0`
+    /// depends on the horizon, hence on the resolution a sweep sets. `None` when the points'
+    /// values differ (a resolution sweep): each point's `e_s0` then holds its own.
+    pub e_s0: Option<f64>,
     /// The reference tests.
     pub references: Vec<ReferenceFit>,
     /// A given `σ_th` (Pa), with `reference: Value`.
@@ -438,6 +442,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 d_over_d0: p.d_over_d0(),
                 reference: p.reference,
                 sigma_th: th,
+                e_s0: e_s0(&p.scene),
                 tests_ok: ok.len(),
                 tests_failed: all.len() - ok.len(),
                 tests_at_step_cap: ok.iter().filter(|r| r.end_reason == "max_steps").count(),
@@ -467,7 +472,10 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         tests_done: m.rows.len(),
         tests_failed: m.rows.iter().filter(|r| !r.ok()).count(),
         axes: study.sweep.iter().map(|a| a.name().to_string()).collect(),
-        e_s0: e_s0(base),
+        e_s0: common_value(points.iter().map(|p| p.e_s0)).or_else(|| {
+            // A study without points has only its base.
+            plan.points.is_empty().then(|| e_s0(base))
+        }),
         references,
         sigma_th_value: match study.reference {
             Reference::Value(v) => Some(v),
@@ -486,6 +494,15 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         analyses: study.analyses.clone(),
     };
     (fits, pooled)
+}
+
+/// The value every item has (to rounding), `None` if they differ or there is none.
+fn common_value(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let v: Vec<f64> = values.collect();
+    let first = *v.first()?;
+    v.iter()
+        .all(|x| (x - first).abs() <= 1e-12 * first.abs())
+        .then_some(first)
 }
 
 /// Groups points by their values on every axis but the first and fits the power law over the
@@ -987,11 +1004,11 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
     let _ = writeln!(s, "## Reference strength\n");
     match fits.sigma_th_value {
         Some(v) => {
-            let _ = writeln!(
-                s,
-                "σ_th = {v:.6e} Pa (given); E·s0 = {:.6e} Pa.\n",
-                fits.e_s0
-            );
+            let e_s0 = match fits.e_s0 {
+                Some(e) => format!("{e:.6e} Pa"),
+                None => "by point, with the resolution (fits.json `points[].e_s0`)".into(),
+            };
+            let _ = writeln!(s, "σ_th = {v:.6e} Pa (given); E·s0 = {e_s0}.\n");
         }
         None => {
             let _ = writeln!(
