@@ -41,6 +41,37 @@ pub struct RunArgs {
 /// Steps between progress updates.
 const PROGRESS_EVERY: u64 = 200;
 
+/// The ParaView time series of a run's VTK files.
+const SNAPSHOT_SERIES: &str = "snapshots.pvd";
+
+/// The file of the snapshot at `step`.
+fn snapshot_file(step: u64) -> String {
+    format!("snapshot_{step:08}.vtu")
+}
+
+/// Whether `name` is a snapshot file or the series of an earlier run.
+fn is_snapshot_output(name: &str) -> bool {
+    name == SNAPSHOT_SERIES
+        || name
+            .strip_prefix("snapshot_")
+            .and_then(|rest| rest.strip_suffix(".vtu"))
+            .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|c| c.is_ascii_digit()))
+}
+
+/// The series of a run at `step` that snapshots every `every` steps: each snapshot so far
+/// (written by this process or, for a resumed run, the one before) with its time `step·dt`,
+/// the clock's own formula, then the final state if it is not a snapshot's step.
+fn series(every: u64, step: u64, dt: f64, final_state: bool) -> Vec<(String, f64)> {
+    let time = |s: u64| s as f64 * dt;
+    let mut files: Vec<(String, f64)> = (1..=step / every)
+        .map(|k| (snapshot_file(k * every), time(k * every)))
+        .collect();
+    if final_state && !step.is_multiple_of(every) {
+        files.push(("final.vtu".into(), time(step)));
+    }
+    files
+}
+
 /// A world ready to step, where its outputs go and how it checkpoints.
 struct Prepared {
     sim: Sim,
@@ -64,12 +95,24 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
     }
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output folder {}", out.display()))?;
-    let stale = out.join(checkpoint::CHECKPOINT_FILE);
-    match std::fs::remove_file(&stale) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => {
-            return Err(e).with_context(|| format!("cannot remove {}", stale.display()));
+    // An earlier run's snapshots would mix with this one's in ParaView's file groups.
+    let mut stale = vec![out.join(checkpoint::CHECKPOINT_FILE)];
+    for entry in std::fs::read_dir(&out)
+        .with_context(|| format!("cannot list output folder {}", out.display()))?
+    {
+        let entry =
+            entry.with_context(|| format!("cannot list output folder {}", out.display()))?;
+        if entry.file_name().to_str().is_some_and(is_snapshot_output) {
+            stale.push(entry.path());
+        }
+    }
+    for stale in stale {
+        match std::fs::remove_file(&stale) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(e).with_context(|| format!("cannot remove {}", stale.display()));
+            }
         }
     }
     let text = checkpoint::scene_text(&scene);
@@ -143,8 +186,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
                 .expect("valid template"),
         );
         let snapshot_every = scene.output.snapshot_every;
-        let mut snapshot_error = None;
-        let mut progress = |sim: &Sim| {
+        let progress = |sim: &Sim| {
             let step = sim.clock().step;
             let rec = sim.world.resource::<Recorder>();
             bar.set_position(step);
@@ -152,19 +194,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
                 "force {:.4e} N/m, peak {:.4e} N/m",
                 rec.last_force, rec.peak_force
             ));
-            if let Some(every) = snapshot_every
-                && step % every < PROGRESS_EVERY
-                && snapshot_error.is_none()
-            {
-                let r = sim.results();
-                if let Err(e) = output::write_vtu(
-                    &out.join(format!("snapshot_{step:08}.vtu")),
-                    sim.body().0,
-                    &r,
-                ) {
-                    snapshot_error = Some(e);
-                }
-            }
+        };
+        // The series is rewritten with each snapshot, so a killed run's files open as one too.
+        let snapshot = |sim: &Sim, every: u64| -> anyhow::Result<()> {
+            let clock = sim.clock();
+            let file = snapshot_file(clock.step);
+            output::write_vtu(&out.join(&file), sim.body().0, &sim.results()).with_context(
+                || format!("cannot write a snapshot, {}", out.join(&file).display()),
+            )?;
+            let files = series(every, clock.step, clock.dt, false);
+            output::write_pvd(&out.join(SNAPSHOT_SERIES), &files)
+                .with_context(|| format!("cannot write {}", out.join(SNAPSHOT_SERIES).display()))
         };
         let start = Instant::now();
         // `Sim::run_with`, with a checkpoint between steps.
@@ -178,6 +218,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             if step.is_multiple_of(PROGRESS_EVERY) {
                 progress(&sim);
             }
+            if let Some(every) = snapshot_every
+                && step.is_multiple_of(every)
+            {
+                snapshot(&sim, every)?;
+            }
             if let Some(every) = checkpoint_every
                 && step.is_multiple_of(every)
                 && sim.ended().is_none()
@@ -188,12 +233,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         };
         let wall = wall_before + start.elapsed().as_secs_f64();
         bar.finish_and_clear();
-        if let Some(e) = snapshot_error {
-            return Err(anyhow::Error::new(e).context("cannot write a snapshot"));
-        }
         let r = sim.results();
         let summary = Summary::new(&sim, &r, wall, r.steps, threads);
         write_outputs(&sim, &r, &summary, &out)?;
+        if let Some(every) = snapshot_every {
+            let clock = sim.clock();
+            let files = series(every, clock.step, clock.dt, true);
+            output::write_pvd(&out.join(SNAPSHOT_SERIES), &files)
+                .with_context(|| format!("cannot write {}", out.join(SNAPSHOT_SERIES).display()))?;
+        }
         print_results(reason, &r, &summary, wall, threads);
         if let Some(f) = &r.failure {
             eprintln!(
@@ -284,4 +332,28 @@ fn lattice(sim: &Sim) -> &Lattice {
         .try_query::<&Lattice>()
         .expect("registered at spawn");
     q.iter(&sim.world).next().expect("one body")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_series_lists_every_snapshot_then_the_final_state() {
+        let files = series(500, 1234, 1e-8, true);
+        let names: Vec<&str> = files.iter().map(|(f, _)| f.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "snapshot_00000500.vtu",
+                "snapshot_00001000.vtu",
+                "final.vtu"
+            ]
+        );
+        assert_eq!(files[1].1, 1000.0 * 1e-8);
+        // A run ending on a snapshot's step lists that snapshot once, not the same state twice.
+        assert_eq!(series(500, 1000, 1e-8, true).len(), 2);
+        assert!(is_snapshot_output("snapshot_00000500.vtu") && is_snapshot_output("snapshots.pvd"));
+        assert!(!is_snapshot_output("snapshot_notes.vtu") && !is_snapshot_output("final.vtu"));
+    }
 }

@@ -1,13 +1,15 @@
 //! Output files of a run (DESIGN.md): `summary.json`, `force.csv`, `nodes.csv`, `damage.png`,
-//! `fragments.png` and VTK `.vtu` snapshots. Each writer goes through a temporary file and a
-//! rename, so a reader never sees half a file.
+//! `fragments.png`, VTK `.vtu` snapshots and their ParaView time series (`snapshots.pvd`). Each
+//! writer goes through a temporary file and a rename, so a reader never sees half a file.
 
 mod images;
+mod pvd;
 mod summary;
 mod tables;
 mod vtu;
 
 pub use images::{write_damage_png, write_fragments_png};
+pub use pvd::write_pvd;
 pub use summary::Summary;
 pub use tables::{write_force_csv, write_history_csv, write_nodes_csv};
 pub use vtu::write_vtu;

@@ -6,8 +6,10 @@ use std::path::Path;
 use crate::analysis::TestResults;
 use crate::components::Nodes;
 
-/// Writes the nodes with `displacement`, `velocity`, `damage`, `fragment` and `stress`
-/// (`σxx, σyy, σxy`) point arrays.
+/// Writes the nodes with `displacement`, `velocity`, `damage`, `fragment` (the flood fill at the
+/// scene's damage threshold, −1 for crack nodes) and `stress` point arrays. `stress` is the
+/// virial stress as a full 3×3 tensor (row-major, `σzz = σxz = σyz = 0`): nine components are
+/// what ParaView reads as a tensor (eigenvalues, principal directions, tensor glyphs).
 ///
 /// # Errors
 /// I/O errors.
@@ -83,10 +85,10 @@ pub fn write_vtu(path: &Path, nodes: &Nodes, r: &TestResults) -> std::io::Result
         }
         writeln!(
             w,
-            "</DataArray>\n<DataArray type=\"Float64\" Name=\"stress\" NumberOfComponents=\"3\" format=\"ascii\">"
+            "</DataArray>\n<DataArray type=\"Float64\" Name=\"stress\" NumberOfComponents=\"9\" format=\"ascii\">"
         )?;
-        for s in &r.stress {
-            writeln!(w, "{} {} {}", s[0], s[1], s[2])?;
+        for &[xx, yy, xy] in &r.stress {
+            writeln!(w, "{xx} {xy} 0 {xy} {yy} 0 0 0 0")?;
         }
         writeln!(
             w,
