@@ -57,7 +57,7 @@ pub fn from_str(text: &str) -> Result<Scene, SceneError> {
         .from_str(text)
         .map_err(|source| SceneError::Parse {
             path: PathBuf::from("<string>"),
-            source,
+            source: super::integer_hint::explain(text, source),
         })?;
     scene.migrate();
     scene.validate()?;
