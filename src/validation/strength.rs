@@ -374,81 +374,102 @@ pub fn resolution_case(base: &Scene, ns: [u32; 3], runs: &mut Runs) -> CaseRepor
     r
 }
 
+/// Grid rotations case 9 compares with 0° (degrees).
+pub const ORIENTATIONS: [Real; 3] = [15.0, 30.0, 45.0];
+
 /// Case 9.
 pub fn grid_orientation(mode: Mode, runs: &mut Runs) -> CaseReport {
     let n = orientation_resolution(mode);
     grid_orientation_case(
         &disk(&scene(scenes::BRAZILIAN_DEFECTS), n, 0.0),
         &disk(&scene(scenes::BRAZILIAN_INTACT), n, 0.0),
-        30.0,
+        &ORIENTATIONS,
         runs,
     )
 }
 
-/// Defective samples of case 9 (seeds `seed … seed + 3`).
-pub const DEFECTIVE_SAMPLES: u64 = 4;
+/// Defective samples of case 9 (seeds `seed … seed + 7`).
+pub const DEFECTIVE_SAMPLES: u64 = 8;
 
-/// Case 9: `defective` (four samples) and `intact` with the grid at 0 and at `angle` degrees.
+/// Case 9: `defective` (eight samples) and `intact` with the grid at 0° and at each of `angles`.
 pub fn grid_orientation_case(
     defective: &Scene,
     intact: &Scene,
-    angle: Real,
+    angles: &[Real],
     runs: &mut Runs,
 ) -> CaseReport {
     let mut r = CaseReport::new(
         9,
         "grid_orientation",
-        "Grid orientation: the sample rotated by 30° relative to the grid",
+        "Grid orientation: the sample turned relative to the grid",
         &[
             "scenes/verification/brazilian_defects.ron",
             "scenes/verification/brazilian_intact.ron",
         ],
     );
     let n = npd_of(defective);
-    // A defective disk's fracture path is bistable: one sample's peak moves by 2–4% (sd) under any
-    // perturbation (another time step, another order of the force sums), so one sample cannot
-    // tell the grid's anisotropy from that scatter. The check is on the mean over samples.
-    let samples: Vec<(RunOutcome, RunOutcome)> = (0..DEFECTIVE_SAMPLES)
+    // A defective disk's fracture path is bistable: one sample's peak moves by several percent
+    // (sd) under any perturbation (another time step, another order of the force sums), so one
+    // sample cannot tell the grid's anisotropy from that scatter. The checks are on the mean over
+    // samples; the mean signed change is the grid's systematic effect, the mean |change| adds the
+    // samples' own scatter.
+    let at = |s: &Scene, a: Real, runs: &mut Runs| runs.get(&disk(s, n, a));
+    let seeds: Vec<Scene> = (0..DEFECTIVE_SAMPLES)
         .map(|k| {
             let mut s = defective.clone();
             s.seed = defective.seed.wrapping_add(k);
-            (runs.get(&disk(&s, n, 0.0)), runs.get(&disk(&s, n, angle)))
+            s
         })
         .collect();
-    let changes: Vec<Real> = samples
-        .iter()
-        .map(|(a, b)| (b.peak_force - a.peak_force) / a.peak_force)
-        .collect();
-    let (d0, d1) = samples[0].clone();
+    let base: Vec<RunOutcome> = seeds.iter().map(|s| at(s, 0.0, runs)).collect();
     let n_i = npd_of(intact);
     let i0 = runs.get(&disk(intact, n_i, 0.0));
-    let i1 = runs.get(&disk(intact, n_i, angle));
-    r.check(Check::new(
-        format!("defective samples: mean |peak change| over {DEFECTIVE_SAMPLES}, grid at {angle}°"),
-        changes.iter().map(|c| c.abs()).sum::<Real>() / changes.len() as Real,
-        0.05,
-        Tolerance::Below,
-    ));
-    r.check(Check::info(
-        format!("defective samples: mean signed peak change, grid at {angle}°"),
-        changes.iter().sum::<Real>() / changes.len() as Real,
-        0.0,
-    ));
-    r.check(Check::info(
-        "defective samples: largest |peak change| of one",
-        changes.iter().fold(0.0, |m: Real, c| m.max(c.abs())),
-        0.0,
-    ));
-    for (k, ((a, b), c)) in samples.iter().zip(&changes).enumerate() {
-        r.note(format!(
-            "defective sample {} (seed {}): {:.4e} → {:.4e} N/m ({:+.2}%)",
-            k + 1,
-            defective.seed.wrapping_add(k as u64),
-            a.peak_force,
-            b.peak_force,
-            100.0 * c
+    let mut turned = Vec::new();
+    for &angle in angles {
+        let rotated: Vec<RunOutcome> = seeds.iter().map(|s| at(s, angle, runs)).collect();
+        let changes: Vec<Real> = base
+            .iter()
+            .zip(&rotated)
+            .map(|(a, b)| (b.peak_force - a.peak_force) / a.peak_force)
+            .collect();
+        let k = changes.len() as Real;
+        let mean = changes.iter().sum::<Real>() / k;
+        let sd = (changes.iter().map(|c| (c - mean).powi(2)).sum::<Real>() / (k - 1.0)).sqrt();
+        r.check(Check::new(
+            format!("defective: mean |peak change| over {DEFECTIVE_SAMPLES}, grid at {angle}°"),
+            changes.iter().map(|c| c.abs()).sum::<Real>() / k,
+            0.02,
+            Tolerance::Below,
         ));
+        r.check(Check::info(
+            format!("defective: mean signed peak change, grid at {angle}° (s.e. {:.4})", sd / k.sqrt()),
+            mean,
+            0.0,
+        ));
+        let i1 = runs.get(&disk(intact, n_i, angle));
+        r.check(Check::new(
+            format!("defect-free: |peak change|, grid at {angle}°"),
+            (i1.peak_force - i0.peak_force).abs() / i0.peak_force,
+            0.02,
+            Tolerance::Below,
+        ));
+        r.note(format!(
+            "grid at {angle}°: defective peak changes {}",
+            changes
+                .iter()
+                .map(|c| format!("{:+.2}%", 100.0 * c))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        turned.push((angle, rotated, i1));
     }
+    let (angle, rotated, i1) = turned
+        .iter()
+        .find(|t| t.0 == 30.0)
+        .or(turned.first())
+        .cloned()
+        .expect("at least one angle");
+    let (d0, d1) = (base[0].clone(), rotated[0].clone());
     for (label, o) in [("0°", &i0), (&format!("{angle}°")[..], &i1)] {
         let (angle, offset) = o.crack.map_or((Real::NAN, Real::NAN), |c| {
             (c.angle_degrees, c.offset_over_radius)
@@ -466,11 +487,6 @@ pub fn grid_orientation_case(
             Tolerance::Below,
         ));
     }
-    r.check(Check::info(
-        "defect-free: peak change, grid rotated",
-        (i1.peak_force - i0.peak_force).abs() / i0.peak_force,
-        0.0,
-    ));
     r.note(format!(
         "{n} nodes per diameter; the grid is rotated under the sample (disk, defects and plates stay); \
          crack line fitted through the nodes with damage ≥ T within |y| ≤ R/2."
