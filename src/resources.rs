@@ -105,6 +105,12 @@ pub struct ForceSample {
     pub force: Real,
     /// Normal force on the other plates (N per m of thickness).
     pub reaction: Real,
+    /// Net tangential (friction) force on the measured plate along its tangent (N per m).
+    pub tangential: Real,
+    /// Sum of the magnitudes of the measured plate's tangential contact forces (N per m): in a
+    /// Brazilian test the two halves of the contact arc pull the plate both ways and the net
+    /// force nearly cancels, this does not.
+    pub tangential_abs: Real,
 }
 
 /// The force–displacement history and its peak. `record_plate_force` fills it from the

@@ -146,6 +146,15 @@ const CASES: &[Case] = &[
         &["`contact.friction`", "≥ 0", "got -0.5"],
     ),
     range(
+        "tangential_stiffness_above_one.ron",
+        &[
+            "`contact.tangential_stiffness`",
+            "(0, 1]",
+            "got 1.5",
+            "stable time step",
+        ],
+    ),
+    range(
         "negative_damping_ratio.ron",
         &["`damping.ratio`", "≥ 0", "got -0.1"],
     ),

@@ -48,7 +48,7 @@ fn run_writes_every_output() {
     let nodes = summary["node_count"].as_u64().unwrap() as usize;
 
     let force = std::fs::read_to_string(out.join("force.csv")).unwrap();
-    assert!(force.starts_with("step,time,displacement,force"));
+    assert!(force.starts_with("step,time,displacement,force,reaction,tangential,tangential_abs\n"));
     assert!(force.lines().count() > 10);
 
     let table = std::fs::read_to_string(out.join("nodes.csv")).unwrap();

@@ -1,5 +1,5 @@
 //! Shear between two plates (`loading::shear`), stepped headless: the servo holds the normal
-//! force, a strong block shows both branches of the regularized friction law, determinism.
+//! force, a strong block slides at Coulomb's force at a fast and a slow speed, determinism.
 
 mod common;
 
@@ -66,8 +66,8 @@ fn the_normal_force_holds_its_set_value_while_shearing() {
 
 #[test]
 fn a_strong_block_slides_at_mu_times_the_normal_force() {
-    // At 4 m/s each interface slips at about 2 m/s, where the viscous cap η·2·sqrt(k_c·m)·v_t
-    // (≈ 740 N/m per node) passes Coulomb's μ·f_n (≈ 250 N/m per node): friction is Coulomb's.
+    // At 4 m/s each interface slips at about 2 m/s: every node in contact past its spring's
+    // elastic range (μ·f_n/k_t, a fraction of a micrometre) carries μ·f_n.
     let scene = block(4.0);
     let mut sim = Sim::from_scene(&scene).unwrap();
     let x0 = centre_x(&sim);
@@ -96,30 +96,28 @@ fn a_strong_block_slides_at_mu_times_the_normal_force() {
 }
 
 #[test]
-fn slow_sliding_follows_the_viscous_branch() {
-    // At 1 m/s each face slips at 0.5 m/s, under the Coulomb speed μ·f_n/(η·2·sqrt(k_c·m)):
-    // each contact node carries η·2·sqrt(k_c·m)·v/2, so the shear force is that times the
-    // nodes in contact with the top plate, not μ·F_n.
+fn slow_sliding_is_coulomb_too() {
+    // At 1 m/s each face slips at about 0.5 m/s. The purely viscous law this engine had before
+    // carried η·2·sqrt(k_c·m)·v/2 per node there, 0.27·F_n in all (5.5 of 20 kN/m), since its
+    // Coulomb cap needed each face to slip at about 0.9 m/s; with the tangential springs every
+    // sliding node carries μ·f_n at any speed.
     let scene = block(1.0);
     let mut sim = Sim::from_scene(&scene).unwrap();
     assert_eq!(sim.run(), EndReason::PlateTravel);
     let shear = mean(&shearing_column(&sim, "shear_force", 0.5));
     let normal = mean(&shearing_column(&sim, "normal_force", 0.5));
-    let contacts = {
+    let (contacts, sliding) = {
         let mut q = sim.world.query::<(&ShearPlate, &PlateForce)>();
-        q.iter(&sim.world).next().unwrap().1.contacts
+        let f = q.iter(&sim.world).next().unwrap().1;
+        (f.contacts, f.sliding)
     };
-    let predicted = f64::from(contacts) * sim.derived().friction_viscosity * 0.5;
-    eprintln!(
-        "block at 1 m/s: shear {shear:.1} N/m, predicted {predicted:.1} ({contacts} contacts), shear/normal {:.3}",
-        shear / normal
+    let ratio = shear / normal;
+    eprintln!("block at 1 m/s: shear/normal {ratio:.4}, {sliding} of {contacts} contacts sliding");
+    // The same 2% as at 4 m/s (the waves the sliding excites).
+    assert!(
+        (ratio / scene.contact.friction - 1.0).abs() < 0.02,
+        "shear/normal = {ratio}"
     );
-    assert!(shear / normal < 0.9 * scene.contact.friction);
-    // The prediction is an upper bound: the shear's moment tilts the normal load towards the
-    // leading edge, and the lightly loaded nodes of the trailing edge reach their Coulomb cap
-    // μ·f_n first (measured: 4.2% below). 1% above it would be a viscosity larger than the law's.
-    let r = shear / predicted;
-    assert!(r > 0.9 && r < 1.01, "shear {shear}, predicted {predicted}");
 }
 
 fn centre_x(sim: &Sim) -> f64 {

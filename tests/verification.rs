@@ -36,6 +36,7 @@ fn every_verification_scene_parses_and_validates() {
         scenes::FRACTURE_ENERGY,
         scenes::BRAZILIAN_INTACT,
         scenes::BRAZILIAN_DEFECTS,
+        scenes::FRICTION,
     ] {
         let s = validation::scene(text);
         Sim::from_scene(&s).unwrap();

@@ -29,7 +29,9 @@ pub const SCENE_FILE: &str = "scene.ron";
 /// The first bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"PGCKPT\r\n";
 /// Version of the layout of [`Meta`] and [`state::WorldState`]; bumped whenever either changes.
-pub const FORMAT_VERSION: u32 = 3;
+/// 4: the tangential contact springs ([`crate::components::ContactSlip`], the energy ledger's
+/// copy) and the tangential columns of the force samples.
+pub const FORMAT_VERSION: u32 = 4;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// What a checkpoint says about itself.

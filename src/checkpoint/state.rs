@@ -10,7 +10,7 @@
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::components::{Bonds, Nodes, Plate, PlateForce};
+use crate::components::{Bonds, ContactSlip, Nodes, Plate, PlateForce};
 use crate::loading::energy_ledger::{EnergyLedger, LedgerState};
 use crate::loading::history::LoadingHistory;
 use crate::loading::impact::ImpactWall;
@@ -33,6 +33,8 @@ pub struct BodyState {
     /// The force loop's stiffness mirror, stored rather than rebuilt from `intact` so that it
     /// comes back exactly as it was, whatever wrote it.
     grid_k: Vec<f32>,
+    /// The tangential contact springs: plates per node and their elongations.
+    slip: (usize, Vec<Real>),
 }
 
 /// The state of one plate.
@@ -157,9 +159,9 @@ impl WorldState {
 /// Takes the mutable state of `world`.
 pub fn capture(world: &mut World) -> WorldState {
     let mut bodies: Vec<(Entity, BodyState)> = world
-        .query::<(Entity, &Nodes, &Bonds)>()
+        .query::<(Entity, &Nodes, &Bonds, Option<&ContactSlip>)>()
         .iter(world)
-        .map(|(e, n, b)| {
+        .map(|(e, n, b, slip)| {
             (
                 e,
                 BodyState {
@@ -170,6 +172,7 @@ pub fn capture(world: &mut World) -> WorldState {
                     broken: b.broken.clone(),
                     max_stretch: b.max_stretch.clone(),
                     grid_k: b.grid.k.clone(),
+                    slip: slip.map_or((0, Vec::new()), |s| (s.plates, s.xi.clone())),
                 },
             )
         })
@@ -225,9 +228,9 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
             state.clock.dt
         ));
     }
-    let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds)>();
+    let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds, Has<ContactSlip>)>();
     let mut bodies: Vec<_> = q.iter_mut(world).collect();
-    bodies.sort_by_key(|(e, _, _)| *e);
+    bodies.sort_by_key(|(e, ..)| *e);
     if bodies.len() != state.bodies.len() {
         return Err(format!(
             "{} bodies saved, the scene makes {}",
@@ -235,7 +238,17 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
             bodies.len()
         ));
     }
-    for (k, ((_, n, b), s)) in bodies.iter().zip(&state.bodies).enumerate() {
+    for (k, ((_, n, b, has_slip), s)) in bodies.iter().zip(&state.bodies).enumerate() {
+        let (plates, xi) = &s.slip;
+        // Empty before the first contact pass sizes it; otherwise one per node and plate.
+        if !(xi.is_empty() || (*has_slip && xi.len() == n.pos.len() * plates)) {
+            return Err(format!(
+                "body {k}: {} tangential contact springs saved for {plates} plates, the scene \
+                 makes {} nodes",
+                xi.len(),
+                n.pos.len()
+            ));
+        }
         let lengths = [
             ("positions", s.pos.len(), n.pos.len()),
             ("velocities", s.vel.len(), n.vel.len()),
@@ -255,10 +268,13 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
     }
     drop(bodies);
     restore_loaders(world, state.loaders)?;
-    let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds)>();
+    let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds, Option<&mut ContactSlip>)>();
     let mut bodies: Vec<_> = q.iter_mut(world).collect();
-    bodies.sort_by_key(|(e, _, _)| *e);
-    for ((_, n, b), s) in bodies.iter_mut().zip(state.bodies) {
+    bodies.sort_by_key(|(e, ..)| *e);
+    for ((_, n, b, slip), s) in bodies.iter_mut().zip(state.bodies) {
+        if let Some(slip) = slip {
+            (slip.plates, slip.xi) = s.slip;
+        }
         n.pos = s.pos;
         n.vel = s.vel;
         n.force = s.force;

@@ -72,8 +72,11 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         d.damping, scene.damping.ratio
     );
     println!(
-        "contact k_c      {:.6e} N/m, friction {}, viscosity {} of critical",
-        d.contact_stiffness, scene.contact.friction, scene.contact.viscosity
+        "contact k_c      {:.6e} N/m, k_t {:.6e} N/m, friction {}, viscosity {} of critical (tangential spring)",
+        d.contact_stiffness,
+        d.tangential_stiffness,
+        scene.contact.friction,
+        scene.contact.viscosity
     );
     println!("step cap         {}", scene.stop.max_steps);
     for w in crate::scene::warnings(&scene, d) {

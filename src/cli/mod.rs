@@ -39,7 +39,7 @@ enum Command {
     Study(study::StudyArgs),
     /// Merge study folders (shards) and remake the fits, figures and report.
     Report(report::ReportArgs),
-    /// Run the verification suite: measured vs expected for nine cases, validation.json and plots.
+    /// Run the verification suite: measured vs expected for ten cases, validation.json and plots.
     Validate(validate::ValidateArgs),
 }
 

@@ -16,7 +16,7 @@ pub struct ValidateArgs {
     /// Small, fast versions of the cases (what the test suite runs).
     #[arg(long)]
     pub quick: bool,
-    /// Run only these cases (numbers 1–9, comma-separated).
+    /// Run only these cases (numbers 1–10, comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<u32>,
     /// Threads (default: one per core).
@@ -26,8 +26,9 @@ pub struct ValidateArgs {
 
 /// Runs the suite, prints the table, writes the files; exit status 1 if a case failed.
 pub fn validate(args: &ValidateArgs) -> anyhow::Result<i32> {
-    if let Some(bad) = args.only.iter().find(|n| !(1..=9).contains(*n)) {
-        anyhow::bail!("--only: there is no case {bad} (cases are 1 to 9)");
+    let last = validation::CASES.len() as u32;
+    if let Some(bad) = args.only.iter().find(|n| !(1..=last).contains(*n)) {
+        anyhow::bail!("--only: there is no case {bad} (cases are 1 to {last})");
     }
     let out = args
         .out

@@ -10,7 +10,7 @@ mod stencil;
 
 pub use bonds::Bonds;
 pub use defect::Defect;
-pub use material::{ContactLaw, ContactRadii, Material, Particle};
+pub use material::{ContactLaw, ContactRadii, ContactSlip, Material, Particle};
 pub use nodes::{Lattice, Nodes};
 pub use plate::{Measured, Plate, PlateForce};
 pub use stencil::{Precision, StencilBonds};

@@ -42,8 +42,13 @@ pub struct PlateForce {
     pub normal: Real,
     /// Sum of the tangential (friction) forces along the plate's tangent.
     pub tangential: Real,
+    /// Sum of the tangential forces' magnitudes: what friction carries where the net
+    /// `tangential` cancels (the two halves of a Brazilian disk push a plate's contact arc apart).
+    pub tangential_abs: Real,
     /// Nodes in contact.
     pub contacts: u32,
+    /// Nodes in contact whose tangential force is at its Coulomb cap.
+    pub sliding: u32,
 }
 
 /// Marks the plate whose force and travel the recorder follows (the top plate of the Brazilian test).

@@ -6,7 +6,9 @@
 //! the contact pass, where the positions are `x(n+1)` and the velocities the half-step
 //! `v(n+1/2)` that contact and damping read. It recomputes each node's contact force with the
 //! contact kernel itself ([`plate_contact`] on a zeroed array: the same bits as the force the
-//! node got) and its damping force with the damping kernel, and adds the trapezoidal work
+//! node got; the ledger advances its own copy of each plate's tangential springs in step with the
+//! body's, since the kernel updates them) and its damping force with the damping kernel, and adds
+//! the trapezoidal work
 //! `½(f(n) + f(n+1))·(x(n+1) − x(n))`. That is the rule under which velocity-Verlet balances
 //! kinetic energy exactly: `ΔKE = Σ ½(f(n) + f(n+1))·Δx` plus a term `Σ(|f(N)|² − |f(0)|²)·dt²/8m`
 //! that telescopes to the end points and is negligible here.
@@ -16,7 +18,7 @@ use bevy_ecs::prelude::*;
 use crate::components::{Bonds, ContactLaw, ContactRadii, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, Damping};
-use crate::systems::contact::plate_contact;
+use crate::systems::contact::{plate_contact, tangential_spring_energy};
 use crate::systems::damping::viscous_damping;
 
 /// Running totals of the work done on one body (J per unit thickness), and the last step's
@@ -28,15 +30,18 @@ pub struct EnergyLedger {
     /// Work of the normal contact forces on the body: minus the energy stored in the contact
     /// springs for fixed plates (the penalty is elastic).
     pub contact_normal_work: Real,
-    /// Energy dissipated by friction and its viscous regularization: minus the work of the
-    /// tangential contact forces over each node's slip relative to the plate.
-    pub friction_dissipated: Real,
+    /// Minus the work of the tangential contact forces over each node's slip relative to the
+    /// plate: what friction dissipated plus what its springs hold ([`Self::friction_dissipated`]).
+    pub tangential_work: Real,
+    /// Elastic energy `Σ ½·k_t·ξ²` in the tangential contact springs now, over every plate.
+    pub tangential_spring: Real,
     /// Energy dissipated by the global damping: minus the damping forces' work.
     pub damping_dissipated: Real,
     prev_pos: Vec<Vector>,
     prev_damping: Vec<Vector>,
-    /// Per plate: its entity, the last normal and tangential contact force of each node.
-    prev_contact: Vec<(Entity, Vec<Vector>, Vec<Vector>)>,
+    /// Per plate: its entity, the last normal and tangential contact force of each node, and
+    /// each node's tangential spring.
+    prev_contact: Vec<(Entity, Vec<Vector>, Vec<Vector>, Vec<Real>)>,
     scratch: Vec<Vector>,
     chunks: Vec<[PlateForce; crate::systems::contact::PLATES_PER_PASS]>,
 }
@@ -46,10 +51,10 @@ pub struct EnergyLedger {
 /// the same entities).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct LedgerState {
-    totals: [Real; 3],
+    totals: [Real; 4],
     prev_pos: Vec<Vector>,
     prev_damping: Vec<Vector>,
-    prev_contact: Vec<(u64, Vec<Vector>, Vec<Vector>)>,
+    prev_contact: Vec<(u64, Vec<Vector>, Vec<Vector>, Vec<Real>)>,
 }
 
 impl EnergyLedger {
@@ -58,7 +63,8 @@ impl EnergyLedger {
         LedgerState {
             totals: [
                 self.contact_normal_work,
-                self.friction_dissipated,
+                self.tangential_work,
+                self.tangential_spring,
                 self.damping_dissipated,
             ],
             prev_pos: self.prev_pos.clone(),
@@ -66,7 +72,7 @@ impl EnergyLedger {
             prev_contact: self
                 .prev_contact
                 .iter()
-                .map(|(e, n, t)| (e.to_bits(), n.clone(), t.clone()))
+                .map(|(e, n, t, xi)| (e.to_bits(), n.clone(), t.clone(), xi.clone()))
                 .collect(),
         }
     }
@@ -81,21 +87,22 @@ impl EnergyLedger {
             || s.prev_damping.len() != n
             || s.prev_contact
                 .iter()
-                .any(|c| c.1.len() != n || c.2.len() != n)
+                .any(|c| c.1.len() != n || c.2.len() != n || c.3.len() != n)
         {
             return Err(format!(
                 "energy ledger saved for another body size (not {n} nodes)"
             ));
         }
         let mut contact = Vec::with_capacity(s.prev_contact.len());
-        for (bits, normal, tangential) in s.prev_contact {
+        for (bits, normal, tangential, xi) in s.prev_contact {
             let e = Entity::try_from_bits(bits)
                 .ok_or_else(|| format!("energy ledger names no valid entity ({bits:#x})"))?;
-            contact.push((e, normal, tangential));
+            contact.push((e, normal, tangential, xi));
         }
         [
             self.contact_normal_work,
-            self.friction_dissipated,
+            self.tangential_work,
+            self.tangential_spring,
             self.damping_dissipated,
         ] = s.totals;
         self.prev_pos = s.prev_pos;
@@ -109,7 +116,8 @@ impl EnergyLedger {
         Self {
             body,
             contact_normal_work: 0.0,
-            friction_dissipated: 0.0,
+            tangential_work: 0.0,
+            tangential_spring: 0.0,
             damping_dissipated: 0.0,
             prev_pos: pos.to_vec(),
             prev_damping: vec![Vector::ZERO; pos.len()],
@@ -117,6 +125,22 @@ impl EnergyLedger {
             scratch: vec![Vector::ZERO; pos.len()],
             chunks: Vec::new(),
         }
+    }
+
+    /// Energy dissipated by friction and its dashpot (J per unit thickness): the tangential
+    /// forces' work less the elastic energy their springs still hold, which is returned if the
+    /// springs unload and lost only when a node slides or leaves the plate.
+    pub fn friction_dissipated(&self) -> Real {
+        self.tangential_work - self.tangential_spring
+    }
+
+    /// The tangential springs of `plate`'s contacts as the ledger last advanced them (the body's
+    /// own, node by node), if the ledger has met the plate.
+    pub fn slip(&self, plate: Entity) -> Option<&[Real]> {
+        self.prev_contact
+            .iter()
+            .find(|c| c.0 == plate)
+            .map(|c| &c.3[..])
     }
 }
 
@@ -132,12 +156,15 @@ pub fn account_energy(
     let (nodes, law, radii) = bodies.get(ledger.body)?;
     let radii = radii.map(|r| &r.0[..]);
     let n = nodes.len();
+    let mut spring = 0.0;
     for (entity, plate) in &plates {
         let at = match ledger.prev_contact.iter().position(|p| p.0 == entity) {
             Some(at) => at,
             None => {
                 let zero = vec![Vector::ZERO; n];
-                ledger.prev_contact.push((entity, zero.clone(), zero));
+                ledger
+                    .prev_contact
+                    .push((entity, zero.clone(), zero, vec![0.0; n]));
                 ledger.prev_contact.len() - 1
             }
         };
@@ -146,12 +173,15 @@ pub fn account_energy(
             &nodes.pos,
             &nodes.vel,
             &mut ledger.scratch,
+            &mut ledger.prev_contact[at].3,
+            clock.dt,
             law,
             radii,
             plate,
             &mut ledger.chunks,
         );
-        let (_, prev_n, prev_t) = &mut ledger.prev_contact[at];
+        let (_, prev_n, prev_t, slip) = &mut ledger.prev_contact[at];
+        spring += tangential_spring_energy(slip, law);
         let slip_of_plate = plate.velocity * clock.dt;
         let (mut normal_work, mut tangential_work) = (0.0, 0.0);
         for i in 0..n {
@@ -168,8 +198,9 @@ pub fn account_energy(
             prev_t[i] = f_t;
         }
         ledger.contact_normal_work += normal_work;
-        ledger.friction_dissipated -= tangential_work;
+        ledger.tangential_work -= tangential_work;
     }
+    ledger.tangential_spring = spring;
     if damping.gamma != 0.0 {
         ledger.scratch.fill(Vector::ZERO);
         viscous_damping(&mut ledger.scratch, &nodes.vel, &nodes.mass, damping.gamma);

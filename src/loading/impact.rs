@@ -176,11 +176,12 @@ pub struct EnergyBudget {
     pub kinetic: Real,
     /// Strain energy of the intact bonds.
     pub strain: Real,
-    /// Energy in the contact springs.
+    /// Energy in the contact springs, normal and tangential.
     pub contact_spring: Real,
-    /// Work of the normal contact forces on the body (≈ −`contact_spring`: the penalty is elastic).
+    /// Work of the normal contact forces on the body (≈ − the normal springs' energy: the
+    /// penalty is elastic).
     pub contact_normal_work: Real,
-    /// Dissipated by friction and its viscous regularization.
+    /// Dissipated by friction and its dashpot (the tangential springs' energy left out).
     pub friction_dissipated: Real,
     /// Dissipated by the global damping.
     pub damping_dissipated: Real,
@@ -215,9 +216,11 @@ pub fn energy_budget(
         initial_kinetic: wall.0.initial_kinetic,
         kinetic: kinetic_energy(nodes),
         strain: strain_energy(nodes, bonds),
-        contact_spring: contact_energy(&nodes.pos, law.0, law.1.map(|r| &r.0[..]), wall.1),
+        // The tangential springs' energy is stored, not dissipated: it comes back if they unload.
+        contact_spring: contact_energy(&nodes.pos, law.0, law.1.map(|r| &r.0[..]), wall.1)
+            + ledger.tangential_spring,
         contact_normal_work: ledger.contact_normal_work,
-        friction_dissipated: ledger.friction_dissipated,
+        friction_dissipated: ledger.friction_dissipated(),
         damping_dissipated: ledger.damping_dissipated,
         fracture: fracture_energy(bonds, material.critical_stretch),
     }

@@ -11,15 +11,24 @@ fn csv_err(e: csv::Error) -> std::io::Error {
     std::io::Error::other(e)
 }
 
-/// `step,time,displacement,force,reaction` rows (forces in N per m of thickness).
+/// `step,time,displacement,force,reaction,tangential,tangential_abs` rows (forces in N per m of
+/// thickness; the tangential ones the measured plate's friction, net and summed in magnitude).
 ///
 /// # Errors
 /// I/O errors.
 pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<()> {
     super::write_atomic(path, |w| {
         let mut c = csv::Writer::from_writer(w);
-        c.write_record(["step", "time", "displacement", "force", "reaction"])
-            .map_err(csv_err)?;
+        c.write_record([
+            "step",
+            "time",
+            "displacement",
+            "force",
+            "reaction",
+            "tangential",
+            "tangential_abs",
+        ])
+        .map_err(csv_err)?;
         for s in samples {
             c.write_record(&[
                 s.step.to_string(),
@@ -27,6 +36,8 @@ pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<
                 s.displacement.to_string(),
                 s.force.to_string(),
                 s.reaction.to_string(),
+                s.tangential.to_string(),
+                s.tangential_abs.to_string(),
             ])
             .map_err(csv_err)?;
         }

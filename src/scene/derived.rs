@@ -38,7 +38,10 @@ pub struct Derived {
     pub wave_speed: f64,
     /// Penalty contact stiffness per node (N/m per unit thickness).
     pub contact_stiffness: f64,
-    /// Tangential friction viscosity (kg/s per unit thickness).
+    /// Tangential contact spring per node `k_t` (N/m per unit thickness), at most `k_c`.
+    pub tangential_stiffness: f64,
+    /// Tangential dashpot per node (kg/s per unit thickness): `viscosity` of the critical
+    /// damping `2·sqrt(k_t·m)` of a node on its tangential spring.
     pub friction_viscosity: f64,
     /// Stability limit of the explicit step (s): `2/ω_max`, with `ω_max` the highest frequency of
     /// the grid's bonds ([`lattice_stiffness`]) and contact springs.
@@ -98,9 +101,10 @@ impl Derived {
         // A foundation modulus `K = stiffness·E/D` (N/m² per unit thickness): a node's spring is
         // `K·dx`, so the contact arc under a given force does not depend on the resolution.
         let kc = scene.contact.stiffness * e * dx / scene.body.size();
+        let kt = scene.contact.tangential_stiffness * kc;
         let dt_silling_askari = (2.0 * m / (spring_sum + kc)).sqrt();
-        // Leapfrog is stable while ω_max·dt < 2. A contact spring adds at most `kc` to the largest
-        // eigenvalue of the stiffness.
+        // Leapfrog is stable while ω_max·dt < 2. A contact adds `k_c·nnᵀ + k_t·ttᵀ` to its node's
+        // block of the stiffness, whose largest eigenvalue is `kc` since `k_t ≤ k_c` (validated).
         let omega_max2 =
             (lattice_stiffness(&stencil, hf, scene.material.edge_weights) * k / dx + kc) / m;
         let dt_critical = 2.0 / omega_max2.sqrt();
@@ -149,7 +153,8 @@ impl Derived {
             bar_wave_speed: bar,
             wave_speed: wave,
             contact_stiffness: kc,
-            friction_viscosity: scene.contact.viscosity * 2.0 * (kc * m).sqrt(),
+            tangential_stiffness: kt,
+            friction_viscosity: scene.contact.viscosity * 2.0 * (kt * m).sqrt(),
             dt_critical,
             dt_silling_askari,
             dt,

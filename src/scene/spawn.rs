@@ -123,6 +123,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
     };
     let contact = ContactLaw {
         stiffness: d.contact_stiffness,
+        tangential_stiffness: d.tangential_stiffness,
         friction: scene.contact.friction,
         viscosity: d.friction_viscosity,
         radius: 0.5 * d.spacing,

@@ -499,13 +499,25 @@ pub struct ContactSpec {
     /// contacts, ≳ 4, crush the contact zone at a fifth of the splitting load; README).
     #[serde(default = "default_contact_stiffness")]
     pub stiffness: f64,
-    /// Coulomb friction coefficient `μ` (default 0.5).
+    /// Coulomb friction coefficient `μ` (default 0.5) of the regularized (elastic–plastic,
+    /// Cundall–Strack) law: every node in contact carries a tangential spring `k_t` stretched by
+    /// its slip along the plate, with a dashpot in parallel; the node sticks while
+    /// `|−k_t·ξ − η_t·v_t| ≤ μ·f_n` and slides at `μ·f_n` beyond, its spring set back to
+    /// `k_t·|ξ| = μ·f_n`. The spring is reset when the node leaves the plate.
     #[serde(default = "default_friction")]
     pub friction: f64,
-    /// Tangential viscosity as a fraction of the critical damping `2·sqrt(k_c·m)` of a node on its
-    /// contact spring (default 0.8): `f_t = −min(μ·f_n, η·2·sqrt(k_c·m)·|v_t|)·v_t/|v_t|`.
+    /// Viscosity `η_t` of the tangential dashpot as a fraction of the critical damping
+    /// `2·sqrt(k_t·m)` of a node on its tangential spring (default 0.8): it damps the spring's
+    /// vibration, not the sliding, which Coulomb's cap governs at any speed.
     #[serde(default = "default_viscosity")]
     pub viscosity: f64,
+    /// The tangential spring per node `k_t` as a fraction of the normal one `k_c` (default 0.8,
+    /// Mindlin's ratio `2(1−ν)/(2−ν)` of tangential to normal contact stiffness at the PMB
+    /// Poisson's ratio `ν = 1/3`). At most 1: the stable step bounds each contact's stiffness by
+    /// `k_c`. It sets how far a sticking node moves before it slides, `μ·f_n/k_t`: `μ/0.8` of
+    /// its overlap `f_n/k_c`, a fraction of a spacing.
+    #[serde(default = "default_tangential_stiffness")]
+    pub tangential_stiffness: f64,
     /// Where a disk's surface is for the contact (default [`ContactSurface::Circle`]).
     #[serde(default)]
     pub surface: ContactSurface,
@@ -538,6 +550,9 @@ fn default_friction() -> f64 {
 fn default_viscosity() -> f64 {
     0.8
 }
+fn default_tangential_stiffness() -> f64 {
+    0.8
+}
 
 impl Default for ContactSpec {
     fn default() -> Self {
@@ -545,6 +560,7 @@ impl Default for ContactSpec {
             stiffness: default_contact_stiffness(),
             friction: default_friction(),
             viscosity: default_viscosity(),
+            tangential_stiffness: default_tangential_stiffness(),
             surface: ContactSurface::default(),
         }
     }

@@ -325,6 +325,18 @@ impl Scene {
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;
         non_negative("contact.viscosity", self.contact.viscosity)?;
+        let kt = self.contact.tangential_stiffness;
+        // The stable step bounds a contact's stiffness by the normal spring's: a tangential spring
+        // stiffer than it would raise the highest frequency past the bound (README § Contact).
+        if !(kt.is_finite() && kt > 0.0 && kt <= 1.0) {
+            return Err(bad(
+                "contact.tangential_stiffness",
+                format!(
+                    "expected a fraction of the normal contact spring in (0, 1], got {kt}: the \
+                     stable time step allows a tangential spring no stiffer than the normal one"
+                ),
+            ));
+        }
         non_negative("damping.ratio", self.damping.ratio)?;
         match self.time_step {
             TimeStepSpec::Auto { safety } => {

@@ -4,8 +4,9 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
-use crate::components::{ContactLaw, ContactRadii, Nodes, Plate, PlateForce};
+use crate::components::{ContactLaw, ContactRadii, ContactSlip, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
+use crate::resources::Clock;
 
 /// Nodes per task of the contact pass; the partial sums of these fixed chunks are added in chunk
 /// order, so the reaction does not depend on the thread count.
@@ -14,17 +15,24 @@ const CONTACT_CHUNK: usize = 4096;
 /// Plates one contact pass handles: more are taken in groups of this many.
 pub const PLATES_PER_PASS: usize = 4;
 
-/// Adds the contact forces of `plate` to the nodes that touch it and returns the reaction.
+/// Adds the contact forces of `plate` to the nodes that touch it, advances their tangential
+/// springs `slip` (one per node) over the step `dt`, and returns the reaction.
 ///
 /// A node is a disk of radius `law.radius` (half the spacing), or `radii[i]` where the body has
-/// per-node radii: its overlap with the plate is `δ = radius − (x − p)·n`. Where `δ > 0` it gets the normal force `k_c·δ` along `n` and the
-/// tangential force `−min(μ·k_c·δ, η·|v_t|)·sign(v_t)`, with `v_t` its velocity along the plate
-/// relative to the plate: viscous for slow sliding, Coulomb once `η·|v_t|` reaches `μ·f_n`.
+/// per-node radii: its overlap with the plate is `δ = radius − (x − p)·n`. Where `δ > 0` it gets
+/// the normal force `k_c·δ` along `n` and the tangential force of [`ContactLaw::tangential`], with
+/// `v_t` its velocity along the plate relative to the plate; where `δ ≤ 0` its spring is reset.
 /// `scratch` holds the per-chunk sums (reused, so the step allocates nothing once warm).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the kernel's inputs are the body's slices, the law, the plate and the outputs"
+)]
 pub fn plate_contact(
     pos: &[Vector],
     vel: &[Vector],
     force: &mut [Vector],
+    slip: &mut [Real],
+    dt: Real,
     law: &ContactLaw,
     radii: Option<&[Real]>,
     plate: &Plate,
@@ -35,6 +43,8 @@ pub fn plate_contact(
         pos,
         vel,
         force,
+        slip,
+        dt,
         law,
         radii,
         std::slice::from_ref(plate),
@@ -46,7 +56,8 @@ pub fn plate_contact(
 
 /// [`plate_contact`] for several plates in one pass over the nodes (up to [`PLATES_PER_PASS`]
 /// at a time): each node adds the plates' forces in the order of `plates`, as one pass per plate
-/// would, and `out[p]` gets plate `p`'s reaction.
+/// would, `slip[i·plates.len() + p]` is node `i`'s spring on plate `p`, and `out[p]` gets plate
+/// `p`'s reaction.
 #[allow(
     clippy::too_many_arguments,
     reason = "the kernel's inputs are the body's slices, the law, the plates and the outputs"
@@ -55,6 +66,8 @@ pub fn plates_contact(
     pos: &[Vector],
     vel: &[Vector],
     force: &mut [Vector],
+    slip: &mut [Real],
+    dt: Real,
     law: &ContactLaw,
     radii: Option<&[Real]>,
     plates: &[Plate],
@@ -62,17 +75,31 @@ pub fn plates_contact(
     scratch: &mut Vec<[PlateForce; PLATES_PER_PASS]>,
 ) {
     assert_eq!(plates.len(), out.len());
-    for (group, out) in plates
+    let stride = plates.len();
+    assert_eq!(slip.len(), pos.len() * stride);
+    if stride == 0 {
+        return;
+    }
+    for (g, (group, out)) in plates
         .chunks(PLATES_PER_PASS)
         .zip(out.chunks_mut(PLATES_PER_PASS))
+        .enumerate()
     {
+        let first = g * PLATES_PER_PASS;
         pos.par_chunks(CONTACT_CHUNK)
             .zip(vel.par_chunks(CONTACT_CHUNK))
             .zip(force.par_chunks_mut(CONTACT_CHUNK))
+            .zip(slip.par_chunks_mut(CONTACT_CHUNK * stride))
             .enumerate()
-            .map(|(c, ((p, v), f))| {
+            .map(|(c, (((p, v), f), s))| {
                 let r = radii.map(|r| &r[c * CONTACT_CHUNK..c * CONTACT_CHUNK + p.len()]);
-                contact_chunk(p, v, f, law, r, group)
+                let slip = Slip {
+                    xi: s,
+                    stride,
+                    first,
+                    dt,
+                };
+                contact_chunk(p, v, f, slip, law, r, group)
             })
             .collect_into_vec(scratch);
         for (k, o) in out.iter_mut().enumerate() {
@@ -81,16 +108,27 @@ pub fn plates_contact(
                 .fold(PlateForce::default(), |a, r| PlateForce {
                     normal: a.normal + r[k].normal,
                     tangential: a.tangential + r[k].tangential,
+                    tangential_abs: a.tangential_abs + r[k].tangential_abs,
                     contacts: a.contacts + r[k].contacts,
+                    sliding: a.sliding + r[k].sliding,
                 });
         }
     }
+}
+
+/// A chunk's tangential springs: node `i`, plate `k` of the group at `xi[i·stride + first + k]`.
+struct Slip<'a> {
+    xi: &'a mut [Real],
+    stride: usize,
+    first: usize,
+    dt: Real,
 }
 
 fn contact_chunk(
     pos: &[Vector],
     vel: &[Vector],
     force: &mut [Vector],
+    slip: Slip<'_>,
     law: &ContactLaw,
     radii: Option<&[Real]>,
     plates: &[Plate],
@@ -98,55 +136,93 @@ fn contact_chunk(
     let mut out = [PlateForce::default(); PLATES_PER_PASS];
     for i in 0..pos.len() {
         let radius = radii.map_or(law.radius, |r| r[i]);
-        for (plate, out) in plates.iter().zip(&mut out) {
+        let xi = &mut slip.xi[i * slip.stride + slip.first..];
+        for ((plate, out), xi) in plates.iter().zip(&mut out).zip(xi.iter_mut()) {
             let n = plate.normal;
             let overlap = radius - (pos[i] - plate.point).dot(n);
             if overlap <= 0.0 {
+                // Tested first: most nodes touch no plate, and their springs are already zero.
+                if *xi != 0.0 {
+                    *xi = 0.0;
+                }
                 continue;
             }
             let t = n.perp();
             let fn_ = law.stiffness * overlap;
             let vt = (vel[i] - plate.velocity).dot(t);
-            let ft = -(law.viscosity * vt.abs()).min(law.friction * fn_) * vt.signum();
+            let (ft, spring, sliding) = law.tangential(fn_, vt, *xi, slip.dt);
+            *xi = spring;
             force[i] += n * fn_ + t * ft;
             out.normal += fn_;
             out.tangential -= ft;
+            out.tangential_abs += ft.abs();
             out.contacts += 1;
+            out.sliding += u32::from(sliding);
         }
     }
     out
 }
 
 /// Applies every plate's contact to every body, in one pass over each body's nodes, and stores
-/// each plate's reaction.
+/// each plate's reaction. Plates are taken in entity order, the order of each body's
+/// [`ContactSlip`] (sized here on the first step).
 pub fn apply_plate_contact(
-    mut bodies: Query<(&mut Nodes, &ContactLaw, Option<&ContactRadii>)>,
-    mut plates: Query<(&Plate, &mut PlateForce)>,
+    clock: Res<Clock>,
+    mut bodies: Query<(
+        &mut Nodes,
+        &mut ContactSlip,
+        &ContactLaw,
+        Option<&ContactRadii>,
+    )>,
+    mut plates: Query<(Entity, &Plate, &mut PlateForce)>,
     mut scratch: Local<Vec<[PlateForce; PLATES_PER_PASS]>>,
-    mut list: Local<(Vec<Plate>, Vec<PlateForce>)>,
+    mut list: Local<(Vec<(Entity, Plate)>, Vec<Plate>, Vec<PlateForce>)>,
 ) {
-    let (list, sums) = &mut *list;
-    list.clear();
-    for (plate, mut reaction) in &mut plates {
+    let (order, list, sums) = &mut *list;
+    order.clear();
+    for (entity, plate, mut reaction) in &mut plates {
         *reaction = PlateForce::default();
-        list.push(*plate);
+        order.push((entity, *plate));
     }
+    order.sort_by_key(|(e, _)| *e);
+    list.clear();
+    list.extend(order.iter().map(|(_, p)| *p));
     sums.resize(list.len(), PlateForce::default());
-    for (mut nodes, law, radii) in &mut bodies {
+    for (mut nodes, mut slip, law, radii) in &mut bodies {
         let Nodes {
             pos, vel, force, ..
         } = &mut *nodes;
+        if slip.plates != list.len() || slip.xi.len() != pos.len() * list.len() {
+            *slip = ContactSlip {
+                plates: list.len(),
+                xi: vec![0.0; pos.len() * list.len()],
+            };
+        }
         let radii = radii.map(|r| &r.0[..]);
-        plates_contact(pos, vel, force, law, radii, list, sums, &mut scratch);
-        for ((_, mut reaction), r) in plates.iter_mut().zip(sums.iter()) {
+        plates_contact(
+            pos,
+            vel,
+            force,
+            &mut slip.xi,
+            clock.dt,
+            law,
+            radii,
+            list,
+            sums,
+            &mut scratch,
+        );
+        for ((entity, _), r) in order.iter().zip(sums.iter()) {
+            let (_, _, mut reaction) = plates.get_mut(*entity).expect("listed above");
             reaction.normal += r.normal;
             reaction.tangential += r.tangential;
+            reaction.tangential_abs += r.tangential_abs;
             reaction.contacts += r.contacts;
+            reaction.sliding += r.sliding;
         }
     }
 }
 
-/// Elastic energy stored in the contact springs of one plate (J per unit thickness).
+/// Elastic energy stored in the normal contact springs of one plate (J per unit thickness).
 pub fn contact_energy(
     pos: &[Vector],
     law: &ContactLaw,
@@ -167,17 +243,45 @@ pub fn contact_energy(
         .sum()
 }
 
+/// Elastic energy `Σ ½·k_t·ξ²` stored in tangential contact springs (J per unit thickness).
+pub fn tangential_spring_energy(slip: &[Real], law: &ContactLaw) -> Real {
+    0.5 * law.tangential_stiffness * slip.iter().map(|x| x * x).sum::<Real>()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const DT: Real = 0.01;
+
     fn law() -> ContactLaw {
         ContactLaw {
             stiffness: 10.0,
+            tangential_stiffness: 8.0,
             friction: 0.5,
-            viscosity: 100.0,
+            viscosity: 2.0,
             radius: 0.5,
         }
+    }
+
+    /// One step of one node against a plate at `y = 1` facing down, the node at `y = 0.8`
+    /// (overlap 0.3, `f_n = 3`, cap `μ·f_n = 1.5`), moving at `vx` with its spring at `xi`.
+    fn touch(vx: Real, xi: Real) -> (Vector, Real, PlateForce) {
+        let plate = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
+        let mut f = [Vector::ZERO];
+        let mut slip = [xi];
+        let r = plate_contact(
+            &[Vector::new(0.0, 0.8)],
+            &[Vector::new(vx, 0.0)],
+            &mut f,
+            &mut slip,
+            DT,
+            &law(),
+            None,
+            &plate,
+            &mut Vec::new(),
+        );
+        (f[0], slip[0], r)
     }
 
     #[test]
@@ -189,6 +293,8 @@ mod tests {
             &pos,
             &[Vector::ZERO; 2],
             &mut f,
+            &mut [0.0; 2],
+            DT,
             &law(),
             None,
             &plate,
@@ -202,33 +308,68 @@ mod tests {
     }
 
     #[test]
-    fn friction_is_capped_by_coulomb() {
+    fn a_sticking_contact_is_a_spring_and_a_dashpot() {
+        // The plate's tangent `n.perp()` is +x. At 0.05 the spring goes from 0.1 to 0.1005 and the
+        // force −8·0.1005 − 2·0.05 = −0.904 stays under the cap 1.5.
+        let (f, xi, r) = touch(0.05, 0.1);
+        let expect = -8.0 * 0.1005 - 2.0 * 0.05;
+        assert!((xi - 0.1005).abs() < 1e-15, "spring {xi}");
+        assert!((f.x - expect).abs() < 1e-12, "force {f:?}");
+        assert_eq!(r.sliding, 0);
+        assert!((r.tangential + expect).abs() < 1e-12);
+        // At rest the spring alone holds: a node sticks with no velocity at all, which a purely
+        // viscous law cannot do.
+        let (f, xi, _) = touch(0.0, 0.15);
+        assert_eq!(xi, 0.15);
+        assert!((f.x + 8.0 * 0.15).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_contact_past_the_cap_slides_at_mu_fn_and_its_spring_is_set_back() {
+        // ξ = 0.3 + 0.001 > μ·f_n/k_t = 0.1875: the force is the cap against the stretch and the
+        // spring holds exactly the cap.
+        let (f, xi, r) = touch(0.1, 0.3);
+        assert!((f.x + 1.5).abs() < 1e-12, "force {f:?}");
+        assert!((xi - 1.5 / 8.0).abs() < 1e-15, "spring {xi}");
+        assert_eq!(r.sliding, 1);
+        // Sliding the other way flips both.
+        let (f, xi, _) = touch(-0.1, -0.3);
+        assert!((f.x - 1.5).abs() < 1e-12 && (xi + 1.5 / 8.0).abs() < 1e-15);
+        // A fast reversal: the dashpot alone passes the cap. The force is capped, the spring
+        // keeps what it had (0.05 − 0.01) and is not lengthened to the cap.
+        let (f, xi, r) = touch(-1.0, 0.05);
+        assert!((f.x - 1.5).abs() < 1e-12, "force {f:?}");
+        assert!((xi - 0.04).abs() < 1e-15, "spring {xi}");
+        assert_eq!(r.sliding, 1);
+    }
+
+    #[test]
+    fn the_spring_resets_when_the_node_leaves_the_plate() {
         let plate = Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0));
-        let pos = [Vector::new(0.0, 0.8)];
-        let mut f = [Vector::ZERO];
-        // Fast sliding: viscous force 100·1 ≫ μ·f_n = 1.5, so friction is 1.5 against the motion.
+        let mut slip = [0.1, -0.2];
+        let mut f = [Vector::ZERO; 2];
+        // The first node touches (its spring lives on), the second is 0.1 off the plate.
         plate_contact(
-            &pos,
-            &[Vector::new(1.0, 0.0)],
+            &[Vector::new(0.0, 0.8), Vector::new(1.0, 0.4)],
+            &[Vector::ZERO; 2],
             &mut f,
+            &mut slip,
+            DT,
             &law(),
             None,
             &plate,
             &mut Vec::new(),
         );
-        assert!((f[0].x + 1.5).abs() < 1e-12);
-        // Slow sliding: viscous 100·0.001 = 0.1 < 1.5.
-        let mut f = [Vector::ZERO];
-        plate_contact(
-            &pos,
-            &[Vector::new(0.001, 0.0)],
-            &mut f,
-            &law(),
-            None,
-            &plate,
-            &mut Vec::new(),
-        );
-        assert!((f[0].x + 0.1).abs() < 1e-12);
+        assert_eq!(slip, [0.1, 0.0]);
+        assert_eq!(f[1], Vector::ZERO);
+    }
+
+    #[test]
+    fn without_friction_there_is_no_tangential_force_and_no_spring() {
+        let mut l = law();
+        l.friction = 0.0;
+        let (f, xi, sliding) = l.tangential(3.0, 0.7, 0.2, DT);
+        assert_eq!((f.abs(), xi.abs(), sliding), (0.0, 0.0, true));
     }
 
     #[test]
@@ -237,6 +378,7 @@ mod tests {
         top.velocity = Vector::new(0.3, -0.1);
         let bottom = Plate::new(Vector::new(0.0, -1.0), Vector::new(0.0, 1.0));
         let plates = [top, bottom, top, bottom, bottom];
+        let np = plates.len();
         // Nodes in a column across both plates, over more than one chunk.
         let n = 2 * CONTACT_CHUNK + 17;
         let pos: Vec<Vector> = (0..n)
@@ -246,28 +388,66 @@ mod tests {
             .map(|i| Vector::new((0.1 * i as f64).sin(), 0.0))
             .collect();
         let radii: Vec<Real> = (0..n).map(|i| 0.4 + 0.1 * (i % 3) as f64).collect();
+        // Springs at all sorts of stretches, some past the cap, some on nodes off the plate.
+        let start = |i: usize, p: usize| 0.05 * ((0.37 * (i * np + p) as f64).sin());
         let mut scratch = Vec::new();
         let mut one = vec![Vector::new(1.0, 2.0); n];
+        let mut one_slip: Vec<Real> = (0..n * np).map(|k| start(k / np, k % np)).collect();
         let mut sums = [PlateForce::default(); 5];
-        plates_contact(
-            &pos,
-            &vel,
-            &mut one,
-            &law(),
-            Some(&radii),
-            &plates,
-            &mut sums,
-            &mut scratch,
-        );
         let mut each = vec![Vector::new(1.0, 2.0); n];
-        for (p, sum) in plates.iter().zip(&sums) {
-            let r = plate_contact(&pos, &vel, &mut each, &law(), Some(&radii), p, &mut scratch);
-            assert!(r.contacts > 0);
-            assert_eq!(
-                (r.normal, r.tangential, r.contacts),
-                (sum.normal, sum.tangential, sum.contacts)
+        let mut each_slip: Vec<Vec<Real>> = (0..np)
+            .map(|p| (0..n).map(|i| start(i, p)).collect())
+            .collect();
+        // Two steps, so the second starts from the springs the first left.
+        for _ in 0..2 {
+            plates_contact(
+                &pos,
+                &vel,
+                &mut one,
+                &mut one_slip,
+                DT,
+                &law(),
+                Some(&radii),
+                &plates,
+                &mut sums,
+                &mut scratch,
             );
+            for ((p, sum), slip) in plates.iter().zip(&sums).zip(&mut each_slip) {
+                let r = plate_contact(
+                    &pos,
+                    &vel,
+                    &mut each,
+                    slip,
+                    DT,
+                    &law(),
+                    Some(&radii),
+                    p,
+                    &mut scratch,
+                );
+                assert!(r.contacts > 0 && r.sliding > 0 && r.sliding < r.contacts);
+                assert_eq!(
+                    (
+                        r.normal,
+                        r.tangential,
+                        r.tangential_abs,
+                        r.contacts,
+                        r.sliding
+                    ),
+                    (
+                        sum.normal,
+                        sum.tangential,
+                        sum.tangential_abs,
+                        sum.contacts,
+                        sum.sliding
+                    )
+                );
+            }
+            assert_eq!(one, each);
+            for (p, slip) in each_slip.iter().enumerate() {
+                for i in 0..n {
+                    assert_eq!(one_slip[i * np + p].to_bits(), slip[i].to_bits());
+                }
+            }
         }
-        assert_eq!(one, each);
     }
 }

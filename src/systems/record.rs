@@ -14,10 +14,13 @@ pub fn record_plate_force(
     plates: Query<(&Plate, &PlateForce, Has<Measured>)>,
 ) {
     let (mut force, mut reaction, mut travel) = (0.0, 0.0, 0.0);
+    let (mut tangential, mut tangential_abs) = (0.0, 0.0);
     for (plate, f, measured) in &plates {
         travel += plate.travel();
         if measured {
             force += f.normal;
+            tangential += f.tangential;
+            tangential_abs += f.tangential_abs;
         } else {
             reaction += f.normal;
         }
@@ -36,6 +39,8 @@ pub fn record_plate_force(
             displacement: travel,
             force,
             reaction,
+            tangential,
+            tangential_abs,
         });
     }
 }

@@ -1,4 +1,4 @@
-//! The verification suite (`perigrain validate`): nine cases that compare what the engine computes
+//! The verification suite (`perigrain validate`): ten cases that compare what the engine computes
 //! with what theory predicts, each from a scene under `scenes/verification/`, each with a tolerance
 //! justified in `docs/VERIFICATION.md`.
 //!
@@ -13,6 +13,7 @@
 //! | 7 [`strength::quasi_static`] | peak force vs plate speed and damping |
 //! | 8 [`strength::resolution`] | strength at 64, 128 and 256 nodes per diameter |
 //! | 9 [`strength::grid_orientation`] | peak force and crack path with the grid rotated by 30° |
+//! | 10 [`friction::friction`] | a block sticks under a push below `μN` and slides at `μN` above it |
 //!
 //! Each case returns a [`CaseReport`]: its [`Check`]s (measured, expected, tolerance, verdict),
 //! notes and a [`Plot`]. [`Mode::Quick`] runs smaller versions of the same scenes (what
@@ -22,6 +23,7 @@ pub mod brazilian;
 pub mod elastic;
 pub mod energy;
 pub mod fracture;
+pub mod friction;
 mod measure;
 pub mod plot;
 pub mod strength;
@@ -147,7 +149,7 @@ pub fn fmt_value(v: f64) -> String {
 /// What one case found.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseReport {
-    /// Case number (1–9).
+    /// Case number (1–10).
     pub id: u32,
     /// Short name (file names, `--only`).
     pub key: &'static str,
@@ -217,7 +219,7 @@ pub struct Report {
 pub type CaseFn = fn(Mode, &mut strength::Runs) -> CaseReport;
 
 /// The cases, in order: number, key, and the function that runs it.
-pub const CASES: [(u32, &str, CaseFn); 9] = [
+pub const CASES: [(u32, &str, CaseFn); 10] = [
     (1, "youngs_modulus", |m, _| elastic::youngs_modulus(m)),
     (2, "poisson_ratio", |m, _| elastic::poisson_ratio(m)),
     (3, "elastic_brazilian", |m, _| brazilian::elastic_disk(m)),
@@ -227,6 +229,7 @@ pub const CASES: [(u32, &str, CaseFn); 9] = [
     (7, "quasi_static", strength::quasi_static),
     (8, "resolution", strength::resolution),
     (9, "grid_orientation", strength::grid_orientation),
+    (10, "friction", |m, _| friction::friction(m)),
 ];
 
 /// Runs the cases whose number is in `only` (all when empty), calling `progress` before each.
@@ -364,6 +367,8 @@ pub mod scenes {
     /// Cases 7–9: the defect-free Brazilian disk.
     pub const BRAZILIAN_INTACT: &str =
         include_str!("../../scenes/verification/brazilian_intact.ron");
+    /// Case 10: a block pressed on a plate and pushed along it.
+    pub const FRICTION: &str = include_str!("../../scenes/verification/friction.ron");
     /// Case 9: the defective Brazilian disk.
     pub const BRAZILIAN_DEFECTS: &str =
         include_str!("../../scenes/verification/brazilian_defects.ron");
