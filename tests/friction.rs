@@ -21,9 +21,9 @@ fn a_block_pushed_below_mu_n_sticks_and_does_not_creep() {
         "slip {} of the elastic stretch",
         s.slip_over_elastic
     );
-    // No creep over 10 000 steps of hold (measured 2e-8 of the stretch). The viscous law this
-    // replaced would carry T only while sliding, at T/(n_c·η) ≈ 8 m/s here: 8e-4 m over the
-    // same time, 300 times the stretch.
+    // No creep over 10 000 steps of hold (measured 1e-8 of the stretch). The viscous law this
+    // replaced would carry T only while sliding, at T/(n_c·η + γ·M) ≈ 7 m/s here: 7e-4 m over
+    // the same time, about 300 times the stretch.
     assert!(
         s.creep_over_elastic.abs() < 1e-3,
         "creep {} of the elastic stretch",
@@ -44,20 +44,22 @@ fn a_block_pushed_above_mu_n_slides_against_mu_n() {
     let (s, _) = friction::slide(&scene(), 1.2, SLIDE_HOLD_STEPS);
     eprintln!("slide: {s:?}");
     // Every contact slides, so the friction is μ·F_n to the bit; what remains is F_n against the
-    // applied N, the ringing of the block's bounce (measured +0.08% on the mean of every step).
+    // applied N, the ringing of the block's bounce (measured 2e-8 on the mean of every step,
+    // 3e-5 at worst; 1% would still catch a cap other than μ·f_n or a contact that sticks).
     assert_eq!(s.sliding, 1.0);
     assert!(
         (s.friction_over_mu_n - 1.0).abs() < 0.01,
         "friction {} of μN",
         s.friction_over_mu_n
     );
-    // Momentum: the centre gains ∫(T − μN)dt/M (measured within 0.04%; the velocity also
-    // carries the block's own vibration, which 1% covers).
+    // Momentum: the centre gains ∫(T − μN − γ·M·v)dt/M (measured within 3e-7; 1% leaves room
+    // for the block's own vibration, which its velocity carries).
     assert!(
         (s.velocity_over_coulomb - 1.0).abs() < 0.01,
         "velocity {} of Coulomb's",
         s.velocity_over_coulomb
     );
+    assert!(s.ringing < 0.01, "friction rings by {} of μN", s.ringing);
 }
 
 #[test]

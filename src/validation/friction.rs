@@ -5,7 +5,11 @@
 //! springs' elastic stretch `T/(n_c·k_t)` and then not at all), and slides for `T > μN` with a
 //! friction force `μN`, so its centre accelerates at `(T − μN)/M`. The case loads it at
 //! `T = 0.8·μN` and `T = 1.2·μN`. A purely viscous regularization fails the first half: the block
-//! creeps at `T/(n_c·η)`, metres per second here.
+//! creeps at `T/(n_c·η + γ·M)`, metres per second here.
+//!
+//! The scene keeps the engine's default damping (0.02 of critical at `ω0`): without it the
+//! sliding block's bounce on its undamped normal springs rings up to ±25% of `N` within a few
+//! thousand steps (friction feeds it). The velocity check allows for its drag `γ·M·v`.
 
 use std::f64::consts::PI;
 
@@ -20,7 +24,7 @@ use crate::sim::{Sim, StepSystems};
 use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
 
 /// Steps of the load's ramp: about 25 periods of the block's bounce on its contact springs, slow
-/// enough that the bounce it excites stays a fraction of a percent of the normal force.
+/// enough that it excites little of the bounce.
 pub const RAMP_STEPS: u64 = 8000;
 
 /// Steps the load is held after the ramp in the sticking run: about 60 bounce periods and many
@@ -207,8 +211,12 @@ pub fn stick(scene: &Scene, ratio: Real) -> (Stick, Vec<BlockState>) {
 pub struct Slide {
     /// Mean friction over `μ·N` over the hold.
     pub friction_over_mu_n: Real,
-    /// The centre's x velocity at the end over `∫(T − μN)dt/M`.
+    /// The centre's x velocity at the end over Coulomb's: `∫(T − μN)dt/M`, less the global
+    /// damping's drag `γ·v`.
     pub velocity_over_coulomb: Real,
+    /// The largest `|friction/μN − 1|` over the hold's second half: how far the normal force
+    /// rings about `N`.
+    pub ringing: Real,
     /// The fraction of the contact nodes sliding at the end.
     pub sliding: Real,
 }
@@ -229,16 +237,22 @@ pub fn slide(scene: &Scene, ratio: Real, hold: u64) -> (Slide, Vec<BlockState>) 
     let (nodes, _) = sim.body();
     let mass: Real = nodes.mass.iter().sum();
     let dt = sim.clock().dt;
-    // The loads each step's kick applies: the force array of step k holds the ramp of step k.
-    let impulse: Real = (0..end)
-        .map(|k| (load.tangential - mu * load.normal) * load.ramp(k) * dt)
-        .sum();
+    let gamma = sim.derived().damping;
+    // The loads each step's kick applies (the force array of step k holds the ramp of step k);
+    // the damping `−γ·m_i·v_i` sums to `−γ·M·v` on the centre.
+    let coulomb = (0..end).fold(0.0, |v: Real, k| {
+        v + dt * ((load.tangential - mu * load.normal) * load.ramp(k) / mass - gamma * v)
+    });
     let held: Vec<&BlockState> = states.iter().filter(|s| s.step > RAMP_STEPS).collect();
     let friction = held.iter().map(|s| -s.friction).sum::<Real>() / held.len() as Real;
     let last = states.last().expect("sampled");
     let s = Slide {
         friction_over_mu_n: friction / (mu * load.normal),
-        velocity_over_coulomb: last.centre_vx / (impulse / mass),
+        velocity_over_coulomb: last.centre_vx / coulomb,
+        ringing: held[held.len() / 2..]
+            .iter()
+            .map(|s| (-s.friction / (mu * load.normal) - 1.0).abs())
+            .fold(0.0, Real::max),
         sliding: Real::from(last.contacts.1) / Real::from(last.contacts.0.max(1)),
     };
     (s, states)
@@ -284,10 +298,16 @@ pub fn friction(mode: Mode) -> CaseReport {
         Tolerance::Relative(0.01),
     ));
     r.check(Check::new(
-        "T = 1.2 μN: centre velocity / ∫(T − μN)dt/M",
+        "T = 1.2 μN: centre velocity / Coulomb's ∫(T − μN − γMv)dt/M",
         sl.velocity_over_coulomb,
         1.0,
-        Tolerance::Relative(0.02),
+        Tolerance::Relative(0.01),
+    ));
+    r.check(Check::new(
+        "T = 1.2 μN: largest |friction/μN − 1| over the hold's second half",
+        sl.ringing,
+        0.01,
+        Tolerance::Below,
     ));
     r.check(Check::info(
         "T = 1.2 μN: fraction of the contacts sliding at the end",
