@@ -416,3 +416,72 @@ fn fits_report_e_s0_at_the_studys_resolution() {
     assert!(close(fits.points[0].e_s0, e_s0(48.0)));
     assert!(close(fits.points[1].e_s0, e_s0(96.0)));
 }
+
+/// The tiny study with `sweep` and `extra` fields, parsed (its base inline, version 1: square).
+fn tiny_with(sweep: &str, extra: &str) -> Study {
+    let text = std::fs::read_to_string(TINY)
+        .unwrap()
+        .replace("sweep: [DOverD0([0.2, 1.0, 4.0])],", &format!("sweep: [{sweep}],{extra}"));
+    Study::from_str(&text, |_| unreachable!("inline base")).unwrap()
+}
+
+#[test]
+fn random_orientation_turns_each_sample_by_its_own_seeded_angle() {
+    use perigrain::scene::Body;
+    let plan = tiny_with("DOverD0([1.0])", " orientation: Random,").plan().unwrap();
+    let angle = |k: TestKey| match plan.scene(k).body {
+        Body::Disk { grid_rotation, .. } => grid_rotation,
+        _ => unreachable!(),
+    };
+    let angles: Vec<f64> = (0..3)
+        .map(|sample| angle(TestKey::Sample { point: 0, sample }))
+        .collect();
+    assert!(angles.iter().all(|a| (0.0..360.0).contains(a)), "{angles:?}");
+    assert!(angles[0] != angles[1] && angles[1] != angles[2], "{angles:?}");
+    // The same study gives the same angles; the reference keeps the point's orientation.
+    let again = tiny_with("DOverD0([1.0])", " orientation: Random,").plan().unwrap();
+    assert_eq!(
+        angle(TestKey::Sample { point: 0, sample: 1 }),
+        match again.scene(TestKey::Sample { point: 0, sample: 1 }).body {
+            Body::Disk { grid_rotation, .. } => grid_rotation,
+            _ => unreachable!(),
+        }
+    );
+    assert_eq!(angle(TestKey::Reference(0)), 0.0);
+    // Uniform on [0, 360): the mean of many draws is near 180 (sd of the mean 104/√2000 = 2.3).
+    let mean = (0..2000u64)
+        .map(|s| study::spec::sample_rotation(s))
+        .sum::<f64>()
+        / 2000.0;
+    assert!((mean - 180.0).abs() < 10.0, "{mean}");
+}
+
+#[test]
+fn fidelity_axes_set_what_they_name() {
+    use perigrain::scene::{Body, Defects, LatticeKind};
+    let plan = tiny_with(
+        "Lattice([Square, Triangular]), GridRotation([0.0, 30.0]), Horizon([0.0015])",
+        "",
+    )
+    .plan()
+    .unwrap();
+    assert_eq!(plan.points.len(), 4);
+    let p = &plan.points[3].scene;
+    assert_eq!(p.body.lattice(), LatticeKind::Triangular);
+    assert!((p.body.horizon_factor() * p.body.spacing() - 0.0015).abs() < 1e-15);
+    assert!(matches!(p.body, Body::Disk { grid_rotation, .. } if grid_rotation == 30.0));
+    assert_eq!(plan.points[0].scene.body.lattice(), LatticeKind::Square);
+    // A true size change: twice the diameter at the same spacing and horizon in metres, with the
+    // same defects in metres (D/D0 doubles).
+    let plan = tiny_with("Diameter([0.01, 0.02])", "").plan().unwrap();
+    let (a, b) = (&plan.points[0].scene, &plan.points[1].scene);
+    assert!((a.body.spacing() - b.body.spacing()).abs() < 1e-15);
+    let h = |s: &perigrain::scene::Scene| s.body.horizon_factor() * s.body.spacing();
+    assert!((h(a) - h(b)).abs() < 1e-15);
+    let d = |s: &perigrain::scene::Scene| match s.defects {
+        Defects::Random { d_over_d0, .. } => d_over_d0,
+        _ => unreachable!(),
+    };
+    assert_eq!((d(a), d(b)), (1.0, 2.0));
+    assert!(matches!(b.body, Body::Disk { nodes_per_diameter: 48, .. }));
+}
