@@ -1,4 +1,4 @@
-//! `perigrain run` writes every output of DESIGN.md, in forms other tools read.
+//! `perigrain run` writes every output the README lists, in forms other tools read.
 
 mod common;
 

@@ -485,3 +485,19 @@ fn fidelity_axes_set_what_they_name() {
     assert_eq!((d(a), d(b)), (1.0, 2.0));
     assert!(matches!(b.body, Body::Disk { nodes_per_diameter: 48, .. }));
 }
+
+#[test]
+fn check_on_a_study_prints_what_it_will_run() {
+    let out = Command::new(env!("CARGO_BIN_EXE_perigrain"))
+        .args(["check", TINY])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    // 3 sizes × 3 samples and the one defect-free reference of the pure D/D0 sweep.
+    assert!(text.contains("tests            10 (3 points × 3 samples, 1 defect-free references)"), "{text}");
+    assert_eq!(text.matches("steps per test").count(), 3, "{text}");
+    for line in ["bond updates", "h on one core", "MB of damage fields"] {
+        assert!(text.contains(line), "{line}: {text}");
+    }
+}

@@ -1,4 +1,4 @@
-//! Fragments: connected sets of intact nodes on the grid (METHOD.md §4).
+//! Fragments: connected sets of intact nodes on the grid (docs/MODEL.md §4).
 
 use crate::components::Lattice;
 

@@ -1,4 +1,4 @@
-//! Node stress by the virial (METHOD.md §1).
+//! Node stress by the virial (docs/MODEL.md §1).
 
 use rayon::prelude::*;
 

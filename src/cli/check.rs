@@ -4,8 +4,12 @@ use std::path::Path;
 
 use crate::sim::Sim;
 
-/// Prints what the scene implies: counts, bond constants, time steps and time scales.
+/// Prints what the scene implies: counts, bond constants, time steps and time scales; for a
+/// study file, what the study will run.
 pub fn check(path: &Path) -> anyhow::Result<i32> {
+    if is_study(path) {
+        return check_study(path);
+    }
     let scene = crate::scene::load(path)?;
     let sim = Sim::from_scene(&scene)?;
     let d = sim.derived();
@@ -91,5 +95,97 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     for w in crate::scene::warnings(&scene, d) {
         println!("warning: {w}");
     }
+    Ok(0)
+}
+
+/// Whether the file holds a study (`Study(` after the comments), not a scene.
+fn is_study(path: &Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|text| {
+        text.lines()
+            .map(str::trim_start)
+            .find(|l| !l.is_empty() && !l.starts_with("//"))
+            .is_some_and(|l| l.starts_with("Study("))
+    })
+}
+
+/// Bytes of a test's damage field per node: the committed 256-node study holds 14 MB of fields
+/// for 701 tests of 51 433 nodes (about 0.4 B per node, PNG-compressed).
+const DAMAGE_BYTES_PER_NODE: f64 = 0.4;
+
+/// `perigrain check STUDY`: validates the study and prints its points, its tests, the estimated
+/// steps and bond updates, a single-core time measured on the first point's scene, and the
+/// disk space of its damage fields.
+fn check_study(path: &Path) -> anyhow::Result<i32> {
+    use crate::study::{Study, TestKey};
+    let study = Study::load(path)?;
+    let plan = study.plan()?;
+    let tests = plan.tests();
+    println!("study            {} ({})", study.name, path.display());
+    println!(
+        "tests            {} ({} points × {} samples, {} defect-free references)",
+        tests.len(),
+        plan.points.len(),
+        study.samples,
+        plan.references.len()
+    );
+    let (mut updates, mut unknown, mut nodes_total) = (0.0, 0usize, 0.0);
+    let mut per_scene = |scene: &crate::scene::Scene, count: usize| {
+        let d = crate::scene::Derived::new(scene);
+        let fp = scene.footprint();
+        nodes_total += fp.nodes as f64 * count as f64;
+        match crate::scene::estimate_duration(scene, &d) {
+            Some(e) => {
+                updates += e.steps as f64 * fp.half_bonds as f64 / 2.0 * count as f64;
+                Some(e.steps)
+            }
+            None => {
+                unknown += count;
+                None
+            }
+        }
+    };
+    for p in &plan.points {
+        let steps = per_scene(&p.scene, study.samples as usize);
+        println!(
+            "point {:>3}        {:<40} {:>7} nodes, about {} steps per test",
+            p.index,
+            p.label,
+            p.scene.footprint().nodes,
+            steps.map_or("?".to_string(), |s| s.to_string())
+        );
+    }
+    for r in &plan.references {
+        per_scene(r, 1);
+    }
+    // What one core does on this study's bodies: 50 steps of the first test's scene.
+    let first = plan.scene(tests.first().copied().unwrap_or(TestKey::Reference(0)));
+    let rate = {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        pool.install(|| -> anyhow::Result<f64> {
+            let mut sim = crate::sim::Sim::from_scene(&first)?;
+            sim.run_steps(5);
+            let bonds = sim.body().1.bond_count() as f64;
+            let start = std::time::Instant::now();
+            sim.run_steps(50);
+            Ok(50.0 * bonds / start.elapsed().as_secs_f64())
+        })?
+    };
+    println!(
+        "bond updates     about {updates:.3e} in all{}",
+        if unknown > 0 {
+            format!(" ({unknown} tests of a loading without a step estimate left out)")
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "time             about {:.1} h on one core ({:.3e} bond updates/s measured here on the first test's scene; a study runs one test per core)",
+        updates / rate / 3600.0,
+        rate
+    );
+    println!(
+        "disk             about {:.1} MB of damage fields",
+        nodes_total * DAMAGE_BYTES_PER_NODE / 1e6
+    );
     Ok(0)
 }

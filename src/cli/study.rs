@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::study::{self, Study, StudyError, table::StudyLock};
 
-/// The built-in study: the reference study of METHOD.md §5 (7 sizes × 100 particles at 256 nodes
+/// The built-in study: the reference study of docs/MODEL.md §5 (7 sizes × 100 particles at 256 nodes
 /// per diameter), on the built-in Brazilian test.
 pub const DEFAULT_STUDY: &str = include_str!("../../scenes/paper_study.ron");
 

@@ -1,4 +1,4 @@
-//! Defects: drawing the random population (METHOD.md §2) and lowering the modulus of the bonds
+//! Defects: drawing the random population (docs/MODEL.md §2) and lowering the modulus of the bonds
 //! that cross each segment.
 
 use rand::{RngExt, SeedableRng};

@@ -1,4 +1,4 @@
-//! Output files of a run (DESIGN.md): `summary.json`, `force.csv`, `nodes.csv`, `damage.png`,
+//! Output files of a run (README § What a run prints and writes): `summary.json`, `force.csv`, `nodes.csv`, `damage.png`,
 //! `fragments.png`, VTK `.vtu` snapshots and their ParaView time series (`snapshots.pvd`). Each
 //! writer goes through a temporary file and a rename, so a reader never sees half a file.
 

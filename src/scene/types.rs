@@ -234,7 +234,7 @@ pub struct MaterialSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub enum Micromodulus {
-    /// The continuum value `c = 9E/(πh³)` (METHOD.md §1), the engine's default. On a square grid
+    /// The continuum value `c = 9E/(πh³)` (docs/MODEL.md §1), the engine's default. On a square grid
     /// with `h = 3.015·dx` the discrete family then has a Young's modulus 4.9% above `E` (a
     /// quadrature error of the family, see docs/VERIFICATION.md).
     #[default]
@@ -288,7 +288,7 @@ pub enum Defects {
     /// A defect-free particle.
     #[default]
     None,
-    /// The reference study's random population (METHOD.md §2, §5), scaled with the particle size
+    /// The reference study's random population (docs/MODEL.md §2, §5), scaled with the particle size
     /// `D/D0`: the count in the circumscribing square is Poisson with mean `count_at_d0·(D/D0)²`,
     /// centres uniform in the square, orientations uniform, lengths `Normal` in units of `D0`
     /// (so `ℓ/D = (ℓ/D0)/(D/D0)`), modulus ratios `E_d/E` `Normal`.

@@ -1,4 +1,4 @@
-//! Parametric studies (METHOD.md §5–§6): a study file sweeps parameters of a base test, runs
+//! Parametric studies (docs/MODEL.md §5–§6): a study file sweeps parameters of a base test, runs
 //! many samples per point in parallel (resumable, shardable), keeps every test's row and damage
 //! field, and makes the fits, figures and report.
 //!

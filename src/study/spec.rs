@@ -91,7 +91,7 @@ pub enum Base {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Axis {
-    /// `D/D0` of the random defect population (METHOD.md §5); the base must have `Random` defects.
+    /// `D/D0` of the random defect population (docs/MODEL.md §5); the base must have `Random` defects.
     DOverD0(Vec<f64>),
     /// Grid resolution `D/dx`.
     NodesPerDiameter(Vec<u32>),
@@ -388,7 +388,7 @@ impl Thresholds {
     }
 }
 
-/// The analyses of METHOD.md §6 and beyond.
+/// The analyses of docs/MODEL.md §6 and beyond.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Analysis {
     /// Mean fragment area / particle area against the first axis.
