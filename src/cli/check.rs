@@ -98,14 +98,19 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     Ok(0)
 }
 
-/// Whether the file holds a study (`Study(` after the comments), not a scene.
+/// Whether the file holds a study (`Study(` after the comments), not a scene. Reads at most its
+/// first 64 KiB, so a device or a huge file given by mistake goes on to the scene loader, which
+/// refuses it with its size message.
 fn is_study(path: &Path) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|text| {
-        text.lines()
+    use std::io::Read;
+    let mut head = Vec::new();
+    let read = std::fs::File::open(path).and_then(|f| f.take(64 << 10).read_to_end(&mut head));
+    read.is_ok()
+        && String::from_utf8_lossy(&head)
+            .lines()
             .map(str::trim_start)
             .find(|l| !l.is_empty() && !l.starts_with("//"))
             .is_some_and(|l| l.starts_with("Study("))
-    })
 }
 
 /// Bytes of a test's damage field per node: the committed 256-node study holds 14 MB of fields

@@ -142,7 +142,7 @@ pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
         plate_speed: 0.1,
         approach: crate::scene::Approach::Constant,
     };
-    let mut sim = Sim::from_scene(&d).expect("a valid disk");
+    let sim = Sim::from_scene(&d).expect("a valid disk");
     let h = sim.derived().horizon;
     let r_in = 32.0 * spacing - 2.0 * h;
     let (nodes, bonds) = sim.body();
@@ -169,7 +169,6 @@ pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
             c[comp][k] = mean / e;
         }
     }
-    let _ = &mut sim;
     let inv = invert3(c);
     (1.0 / inv[0][0], -inv[0][1] / inv[0][0])
 }
@@ -414,7 +413,7 @@ pub fn poisson_ratio_case(s: &Scene) -> CaseReport {
     ));
     r.note(format!(
         "ε_xx = {:.4e}, ε_yy = {:.4e} (slopes over the interior rows of the central half). \
-         Central forces fix ν = 1/3 in the continuum; the 28-bond family gives C12/C11 = {:.4}.",
+         Central forces fix ν = 1/3 in the continuum; the discrete family gives C12/C11 = {:.4}.",
         m.strain_xx, m.strain_yy, d.family.poisson_ratio
     ));
     let (y0, y1) = m
