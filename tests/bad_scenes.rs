@@ -91,6 +91,10 @@ const CASES: &[Case] = &[
     // Ranges.
     range("wrong_version.ron", &["`version`", "versions 1 to 2, got 3"]),
     range(
+        "horizon_given_twice.ron",
+        &["`body.horizon`", "either in metres", "not both"],
+    ),
+    range(
         "name_with_slash.ron",
         &["`name`", "no slashes", "../escape/bad"],
     ),

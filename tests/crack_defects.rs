@@ -62,7 +62,7 @@ fn random_cracks_are_accepted_and_draws_never_stiffen_bonds() {
     let cracks = with_modulus(0.0, 0.0);
     perigrain::scene::from_str(&perigrain::checkpoint::scene_text(&cracks)).unwrap();
     let sim = Sim::from_scene(&cracks).unwrap();
-    assert!(sim.body().1.stiffness.iter().any(|&s| s == 0.0));
+    assert!(sim.body().1.stiffness.contains(&0.0));
     // A mean of 1 with a wide spread: half the draws would exceed 1 and are clamped to it.
     let sim = Sim::from_scene(&with_modulus(1.0, 0.5)).unwrap();
     let k = sim.derived().bond_stiffness;

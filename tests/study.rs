@@ -450,7 +450,7 @@ fn random_orientation_turns_each_sample_by_its_own_seeded_angle() {
     assert_eq!(angle(TestKey::Reference(0)), 0.0);
     // Uniform on [0, 360): the mean of many draws is near 180 (sd of the mean 104/√2000 = 2.3).
     let mean = (0..2000u64)
-        .map(|s| study::spec::sample_rotation(s))
+        .map(study::spec::sample_rotation)
         .sum::<f64>()
         / 2000.0;
     assert!((mean - 180.0).abs() < 10.0, "{mean}");

@@ -146,6 +146,11 @@ impl Body {
     }
     /// The horizon factor `h / dx`: the given factor, or the horizon in metres over the spacing.
     pub fn horizon_factor(&self) -> f64 {
+        let (horizon, factor) = self.horizon_fields();
+        horizon.map_or(factor, |h| h / self.spacing())
+    }
+    /// The horizon as given: `(horizon in metres, horizon_factor)`.
+    pub fn horizon_fields(&self) -> (Option<f64>, f64) {
         match self {
             Body::Disk {
                 horizon_factor,
@@ -156,7 +161,22 @@ impl Body {
                 horizon_factor,
                 horizon,
                 ..
-            } => horizon.map_or(*horizon_factor, |h| h / self.spacing()),
+            } => (*horizon, *horizon_factor),
+        }
+    }
+    /// The horizon fields, to set them.
+    pub fn horizon_fields_mut(&mut self) -> (&mut Option<f64>, &mut f64) {
+        match self {
+            Body::Disk {
+                horizon_factor,
+                horizon,
+                ..
+            }
+            | Body::Rect {
+                horizon_factor,
+                horizon,
+                ..
+            } => (horizon, horizon_factor),
         }
     }
     /// The lattice (the default where the body names none).

@@ -164,23 +164,10 @@ impl Scene {
                 (width.max(height), equivalent, self.body.horizon_factor())
             }
         };
-        let given_factor = match self.body {
-            Body::Disk {
-                horizon_factor,
-                horizon,
-                ..
-            }
-            | Body::Rect {
-                horizon_factor,
-                horizon,
-                ..
-            } => {
-                if let Some(h) = horizon {
-                    positive("body.horizon", h)?;
-                }
-                (horizon, horizon_factor)
-            }
-        };
+        let given_factor = self.body.horizon_fields();
+        if let Some(h) = given_factor.0 {
+            positive("body.horizon", h)?;
+        }
         if let (Some(_), f) = given_factor
             && f != super::DEFAULT_HORIZON_FACTOR
         {

@@ -272,36 +272,16 @@ impl AxisValue {
                 _ => return Err("needs a base scene with a `Disk` body".into()),
             },
             AxisValue::Lattice(k) => *scene.body.lattice_mut() = Some(k),
-            AxisValue::Horizon(x) => match &mut scene.body {
-                Body::Disk {
-                    horizon,
-                    horizon_factor,
-                    ..
-                }
-                | Body::Rect {
-                    horizon,
-                    horizon_factor,
-                    ..
-                } => {
-                    *horizon = Some(x);
-                    *horizon_factor = crate::scene::DEFAULT_HORIZON_FACTOR;
-                }
-            },
-            AxisValue::HorizonFactor(x) => match &mut scene.body {
-                Body::Disk {
-                    horizon,
-                    horizon_factor,
-                    ..
-                }
-                | Body::Rect {
-                    horizon,
-                    horizon_factor,
-                    ..
-                } => {
-                    *horizon = None;
-                    *horizon_factor = x;
-                }
-            },
+            AxisValue::Horizon(x) => {
+                let (horizon, factor) = scene.body.horizon_fields_mut();
+                *horizon = Some(x);
+                *factor = crate::scene::DEFAULT_HORIZON_FACTOR;
+            }
+            AxisValue::HorizonFactor(x) => {
+                let (horizon, factor) = scene.body.horizon_fields_mut();
+                *horizon = None;
+                *factor = x;
+            }
             AxisValue::Friction(x) => scene.contact.friction = x,
             AxisValue::Diameter(x) => {
                 let h = scene.body.horizon_factor() * scene.body.spacing();

@@ -177,15 +177,14 @@ fn invert3(m: [[Real; 3]; 3]) -> [[Real; 3]; 3] {
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    let mut out = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
+    // The adjugate's entry (i, j) is the cofactor of (j, i), by cyclic indices.
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
             let (r0, r1) = ((j + 1) % 3, (j + 2) % 3);
             let (c0, c1) = ((i + 1) % 3, (i + 2) % 3);
-            out[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
-        }
-    }
-    out
+            (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det
+        })
+    })
 }
 
 /// The tension scene of `mode`: the file's (Full) or a smaller rectangle with the same spacing,
