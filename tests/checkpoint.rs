@@ -226,7 +226,7 @@ fn scene_path() -> String {
     format!("{}/tests/scenes/ok/{SCENE}", env!("CARGO_MANIFEST_DIR"))
 }
 
-/// `summary.json` without what depends on the machine and the session (wall time, threads).
+/// `summary.json` without what depends on the machine and the run (wall time, threads).
 fn summary(dir: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
