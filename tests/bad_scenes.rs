@@ -89,7 +89,10 @@ const CASES: &[Case] = &[
     parse("missing_field.ron", 7, &["missing field", "`density`"]),
     parse("missing_field_top.ron", 14, &["missing field", "`loading`"]),
     // Ranges.
-    range("wrong_version.ron", &["`version`", "versions 1 to 2, got 3"]),
+    range(
+        "wrong_version.ron",
+        &["`version`", "versions 1 to 2, got 3"],
+    ),
     range(
         "horizon_given_twice.ron",
         &["`body.horizon`", "either in metres", "not both"],

@@ -41,7 +41,11 @@ fn a_defect_whose_bonds_broke_counts_as_cracked_on_any_grid() {
     for lattice in [LatticeKind::Square, LatticeKind::Triangular] {
         for rotation in [0.0, 30.0, 45.0, 100.0] {
             let mut sim = sim(lattice, rotation, defect);
-            assert_eq!(defects_cracked(&sim), 0, "{lattice:?} {rotation}°: nothing broke yet");
+            assert_eq!(
+                defects_cracked(&sim),
+                0,
+                "{lattice:?} {rotation}°: nothing broke yet"
+            );
             let ref_pos = sim.body().0.ref_pos.clone();
             let mut q = sim.world.query::<&mut Bonds>();
             let mut bonds = q.single_mut(&mut sim.world).unwrap();

@@ -100,7 +100,11 @@ fn the_stability_limit_is_the_grids_own_to_within_three_percent() {
         sim.world.resource_mut::<Clock>().dt = factor * d.dt_critical;
         let reason = sim.run();
         if stable {
-            assert_eq!(reason, EndReason::MaxSteps, "{lattice}: at {factor} dt_crit");
+            assert_eq!(
+                reason,
+                EndReason::MaxSteps,
+                "{lattice}: at {factor} dt_crit"
+            );
             let vmax = sim
                 .body()
                 .0

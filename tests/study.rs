@@ -419,16 +419,19 @@ fn fits_report_e_s0_at_the_studys_resolution() {
 
 /// The tiny study with `sweep` and `extra` fields, parsed (its base inline, version 1: square).
 fn tiny_with(sweep: &str, extra: &str) -> Study {
-    let text = std::fs::read_to_string(TINY)
-        .unwrap()
-        .replace("sweep: [DOverD0([0.2, 1.0, 4.0])],", &format!("sweep: [{sweep}],{extra}"));
+    let text = std::fs::read_to_string(TINY).unwrap().replace(
+        "sweep: [DOverD0([0.2, 1.0, 4.0])],",
+        &format!("sweep: [{sweep}],{extra}"),
+    );
     Study::from_str(&text, |_| unreachable!("inline base")).unwrap()
 }
 
 #[test]
 fn random_orientation_turns_each_sample_by_its_own_seeded_angle() {
     use perigrain::scene::Body;
-    let plan = tiny_with("DOverD0([1.0])", " orientation: Random,").plan().unwrap();
+    let plan = tiny_with("DOverD0([1.0])", " orientation: Random,")
+        .plan()
+        .unwrap();
     let angle = |k: TestKey| match plan.scene(k).body {
         Body::Disk { grid_rotation, .. } => grid_rotation,
         _ => unreachable!(),
@@ -436,23 +439,37 @@ fn random_orientation_turns_each_sample_by_its_own_seeded_angle() {
     let angles: Vec<f64> = (0..3)
         .map(|sample| angle(TestKey::Sample { point: 0, sample }))
         .collect();
-    assert!(angles.iter().all(|a| (0.0..360.0).contains(a)), "{angles:?}");
-    assert!(angles[0] != angles[1] && angles[1] != angles[2], "{angles:?}");
+    assert!(
+        angles.iter().all(|a| (0.0..360.0).contains(a)),
+        "{angles:?}"
+    );
+    assert!(
+        angles[0] != angles[1] && angles[1] != angles[2],
+        "{angles:?}"
+    );
     // The same study gives the same angles; the reference keeps the point's orientation.
-    let again = tiny_with("DOverD0([1.0])", " orientation: Random,").plan().unwrap();
+    let again = tiny_with("DOverD0([1.0])", " orientation: Random,")
+        .plan()
+        .unwrap();
     assert_eq!(
-        angle(TestKey::Sample { point: 0, sample: 1 }),
-        match again.scene(TestKey::Sample { point: 0, sample: 1 }).body {
+        angle(TestKey::Sample {
+            point: 0,
+            sample: 1
+        }),
+        match again
+            .scene(TestKey::Sample {
+                point: 0,
+                sample: 1
+            })
+            .body
+        {
             Body::Disk { grid_rotation, .. } => grid_rotation,
             _ => unreachable!(),
         }
     );
     assert_eq!(angle(TestKey::Reference(0)), 0.0);
     // Uniform on [0, 360): the mean of many draws is near 180 (sd of the mean 104/√2000 = 2.3).
-    let mean = (0..2000u64)
-        .map(study::spec::sample_rotation)
-        .sum::<f64>()
-        / 2000.0;
+    let mean = (0..2000u64).map(study::spec::sample_rotation).sum::<f64>() / 2000.0;
     assert!((mean - 180.0).abs() < 10.0, "{mean}");
 }
 
@@ -483,7 +500,13 @@ fn fidelity_axes_set_what_they_name() {
         _ => unreachable!(),
     };
     assert_eq!((d(a), d(b)), (1.0, 2.0));
-    assert!(matches!(b.body, Body::Disk { nodes_per_diameter: 48, .. }));
+    assert!(matches!(
+        b.body,
+        Body::Disk {
+            nodes_per_diameter: 48,
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -492,10 +515,17 @@ fn check_on_a_study_prints_what_it_will_run() {
         .args(["check", TINY])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     // 3 sizes × 3 samples and the one defect-free reference of the pure D/D0 sweep.
-    assert!(text.contains("tests            10 (3 points × 3 samples, 1 defect-free references)"), "{text}");
+    assert!(
+        text.contains("tests            10 (3 points × 3 samples, 1 defect-free references)"),
+        "{text}"
+    );
     assert_eq!(text.matches("steps per test").count(), 3, "{text}");
     for line in ["bond updates", "h on one core", "MB of damage fields"] {
         assert!(text.contains(line), "{line}: {text}");

@@ -230,14 +230,23 @@ fn the_triangular_lattice_has_the_same_moduli_along_every_direction_and_the_squa
     // rounding of the mean over interior nodes); the square one is cubic, E varying by several
     // percent between its axis and its diagonal.
     let mut s = elastic::tension_scene(Mode::Quick);
-    for (lattice, isotropic) in [(LatticeKind::Triangular, true), (LatticeKind::Square, false)] {
+    for (lattice, isotropic) in [
+        (LatticeKind::Triangular, true),
+        (LatticeKind::Square, false),
+    ] {
         *s.body.lattice_mut() = Some(lattice);
         let m: Vec<(f64, f64)> = elastic::DIRECTIONS
             .iter()
             .map(|&a| elastic::directional_moduli(&s, a))
             .collect();
-        let spread_e = m.iter().map(|p| (p.0 / m[0].0 - 1.0).abs()).fold(0.0, f64::max);
-        let spread_nu = m.iter().map(|p| (p.1 / m[0].1 - 1.0).abs()).fold(0.0, f64::max);
+        let spread_e = m
+            .iter()
+            .map(|p| (p.0 / m[0].0 - 1.0).abs())
+            .fold(0.0, f64::max);
+        let spread_nu = m
+            .iter()
+            .map(|p| (p.1 / m[0].1 - 1.0).abs())
+            .fold(0.0, f64::max);
         println!("{lattice:?}: {m:?}");
         if isotropic {
             assert!(spread_e < 1e-4 && spread_nu < 1e-4, "{lattice:?}: {m:?}");

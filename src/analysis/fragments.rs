@@ -109,8 +109,14 @@ mod tests {
         // (0, 0) and (1, −1) are nearest neighbours on the triangular lattice (a₁ − a₂ has
         // length a); (0, 0) and (1, 1) are not (√3·a).
         let tri = |cells| lattice_from_cells(LatticeKind::Triangular, cells, 1.0);
-        assert_eq!(flood_fill(&tri(vec![[0, 0], [1, -1]]), &[0.0, 0.0], 0.3).count(), 1);
-        assert_eq!(flood_fill(&tri(vec![[0, 0], [1, 1]]), &[0.0, 0.0], 0.3).count(), 2);
+        assert_eq!(
+            flood_fill(&tri(vec![[0, 0], [1, -1]]), &[0.0, 0.0], 0.3).count(),
+            1
+        );
+        assert_eq!(
+            flood_fill(&tri(vec![[0, 0], [1, 1]]), &[0.0, 0.0], 0.3).count(),
+            2
+        );
     }
 
     #[test]
@@ -121,7 +127,13 @@ mod tests {
         let damage: Vec<f64> = l
             .cell
             .iter()
-            .map(|&c| if l.position(c).x.abs() < 0.54 { 1.0 } else { 0.0 })
+            .map(|&c| {
+                if l.position(c).x.abs() < 0.54 {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let f = flood_fill(&l, &damage, 0.3);
         assert_eq!(f.count(), 2, "{:?}", f.sizes);

@@ -138,24 +138,20 @@ fn check_study(path: &Path) -> anyhow::Result<i32> {
         let d = crate::scene::Derived::new(scene);
         let fp = scene.footprint();
         nodes_total += fp.nodes as f64 * count as f64;
-        match crate::scene::estimate_duration(scene, &d) {
-            Some(e) => {
-                updates += e.steps as f64 * fp.half_bonds as f64 / 2.0 * count as f64;
-                Some(e.steps)
-            }
-            None => {
-                unknown += count;
-                None
-            }
+        let steps = crate::scene::estimate_duration(scene, &d).map(|e| e.steps);
+        match steps {
+            Some(s) => updates += s as f64 * fp.half_bonds as f64 / 2.0 * count as f64,
+            None => unknown += count,
         }
+        (steps, fp.nodes)
     };
     for p in &plan.points {
-        let steps = per_scene(&p.scene, study.samples as usize);
+        let (steps, nodes) = per_scene(&p.scene, study.samples as usize);
         println!(
             "point {:>3}        {:<40} {:>7} nodes, about {} steps per test",
             p.index,
             p.label,
-            p.scene.footprint().nodes,
+            nodes,
             steps.map_or("?".to_string(), |s| s.to_string())
         );
     }

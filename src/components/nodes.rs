@@ -165,15 +165,17 @@ impl Lattice {
     pub fn cells_near(&self, a: Vector, b: Vector, reach: Real) -> ([i32; 2], [i32; 2]) {
         let (c, s) = self.rotation;
         let to_grid = |p: Vector| Vector::new(c * p.x + s * p.y, -s * p.x + c * p.y);
-        let (a, b) = if self.rotation == (1.0, 0.0) {
-            (a, b)
-        } else {
-            (to_grid(a), to_grid(b))
-        };
+        // The identity rotation gives back the same bits (c·x + 0·y = x), so no case of its own.
+        let (a, b) = (to_grid(a), to_grid(b));
         let lo = a.min(b) - Vector::splat(reach);
         let hi = a.max(b) + Vector::splat(reach);
         let dx = self.spacing;
-        let (mut u0, mut u1, mut v0, mut v1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut u0, mut u1, mut v0, mut v1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for (x, y) in [(lo.x, lo.y), (hi.x, lo.y), (lo.x, hi.y), (hi.x, hi.y)] {
             let (u, v) = self.kind.coords(x / dx, y / dx);
             (u0, u1, v0, v1) = (u0.min(u), u1.max(u), v0.min(v), v1.max(v));

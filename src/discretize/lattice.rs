@@ -15,7 +15,10 @@ pub fn disk_lattice(kind: LatticeKind, nodes_per_diameter: u32, spacing: f64) ->
 
 /// The rows of [`disk_lattice`]: `(j, first i, last i)` of each non-empty row, without building
 /// the cells (what the memory estimate counts).
-pub fn disk_rows(kind: LatticeKind, nodes_per_diameter: u32) -> impl Iterator<Item = (i32, i32, i32)> {
+pub fn disk_rows(
+    kind: LatticeKind,
+    nodes_per_diameter: u32,
+) -> impl Iterator<Item = (i32, i32, i32)> {
     let r = f64::from(nodes_per_diameter) / 2.0;
     let r2 = r * r * (1.0 + 1e-12);
     // Rows and columns reach at most r/pitch from the centre in grid coordinates.
@@ -109,7 +112,10 @@ mod tests {
     #[test]
     fn reference_disk_has_the_lammps_node_count() {
         // The LAMMPS input of shared/peers/lammps creates 51 433 atoms for n = 256.
-        assert_eq!(disk_lattice(LatticeKind::Square, 256, 1.0).cell.len(), 51_433);
+        assert_eq!(
+            disk_lattice(LatticeKind::Square, 256, 1.0).cell.len(),
+            51_433
+        );
     }
 
     #[test]
@@ -138,7 +144,10 @@ mod tests {
             let l = disk_lattice(LatticeKind::Triangular, n, 1.0);
             let area = std::f64::consts::PI * f64::from(n * n) / 4.0;
             let count = l.cell.len() as f64;
-            assert!((count - area).abs() < 2.0 * f64::from(n), "n = {n}: {count} vs {area}");
+            assert!(
+                (count - area).abs() < 2.0 * f64::from(n),
+                "n = {n}: {count} vs {area}"
+            );
             for c in &l.cell {
                 assert!(l.position(*c).length() <= f64::from(n) / 2.0 * (1.0 + 1e-9));
             }
@@ -151,11 +160,20 @@ mod tests {
         assert_eq!(l.cell.len(), 30);
         let a = crate::components::TRIANGULAR_PITCH;
         for j in -2..=2 {
-            let xs: Vec<f64> = l.cell.iter().filter(|c| c[1] == j).map(|c| l.position(*c).x).collect();
+            let xs: Vec<f64> = l
+                .cell
+                .iter()
+                .filter(|c| c[1] == j)
+                .map(|c| l.position(*c).x)
+                .collect();
             assert_eq!(xs.len(), 6);
             // Each row spans 5 pitches, starting within half a pitch of the others.
             assert!((xs[5] - xs[0] - 5.0 * a).abs() < 1e-12);
-            assert!((xs[0] + 3.0 * a).abs() <= 0.5 * a + 1e-12, "row {j}: {}", xs[0]);
+            assert!(
+                (xs[0] + 3.0 * a).abs() <= 0.5 * a + 1e-12,
+                "row {j}: {}",
+                xs[0]
+            );
         }
     }
 

@@ -40,15 +40,25 @@ fn paint(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
 /// lattice's Voronoi cell), white outside the body.
 fn paint_nearest(lattice: &Lattice, colour: impl Fn(usize) -> Rgb<u8>) -> RgbImage {
     let dx = lattice.spacing;
-    let unit: Vec<Vector> = lattice.cell.iter().map(|&c| lattice.position(c) / dx).collect();
+    let unit: Vec<Vector> = lattice
+        .cell
+        .iter()
+        .map(|&c| lattice.position(c) / dx)
+        .collect();
     let (lo, hi) = unit.iter().fold(
-        (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+        (
+            Vector::splat(f64::INFINITY),
+            Vector::splat(f64::NEG_INFINITY),
+        ),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
     let (lo, hi) = (lo - Vector::splat(0.6), hi + Vector::splat(0.6));
     let extent = (hi - lo).max_element().max(1.0);
     let s = (768.0 / extent).max(2.0);
-    let (w, h) = (((hi.x - lo.x) * s).ceil() as u32, ((hi.y - lo.y) * s).ceil() as u32);
+    let (w, h) = (
+        ((hi.x - lo.x) * s).ceil() as u32,
+        ((hi.y - lo.y) * s).ceil() as u32,
+    );
     let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
     // Half the nearest-neighbour distance: a pixel further from every node is outside the body.
     let reach2 = {

@@ -367,7 +367,12 @@ mod tests {
     fn family_of_the_reference_horizon_is_stiffer_than_the_continuum() {
         // Quadrature of the 28-member family (hand sums in docs/VERIFICATION.md): C11 3.7% and
         // E 4.9% above the continuum, ν = 0.318.
-        let f = FamilyElasticity::new(LatticeKind::Square, &stencil(LatticeKind::Square, 3.015), 3.015, EdgeWeights::None);
+        let f = FamilyElasticity::new(
+            LatticeKind::Square,
+            &stencil(LatticeKind::Square, 3.015),
+            3.015,
+            EdgeWeights::None,
+        );
         assert!((f.c11_ratio - 1.0371).abs() < 1e-3, "{f:?}");
         assert!((f.youngs_modulus_ratio - 1.0486).abs() < 1e-3, "{f:?}");
         assert!((f.poisson_ratio - 0.3182).abs() < 1e-3, "{f:?}");
@@ -377,7 +382,12 @@ mod tests {
     fn the_nearest_neighbour_grid_has_the_mass_spring_chain_limit() {
         // Axial springs k/dx along x and y only: D(q) = diag(2(1 − cos qx), 2(1 − cos qy)),
         // largest 4 at q = (π, ·), so ω_max = 2·sqrt(k/(dx·m)) as for a chain of masses.
-        let l = lattice_stiffness(LatticeKind::Square, &stencil(LatticeKind::Square, 1.0), 1.0, EdgeWeights::None);
+        let l = lattice_stiffness(
+            LatticeKind::Square,
+            &stencil(LatticeKind::Square, 1.0),
+            1.0,
+            EdgeWeights::None,
+        );
         assert!((l - 4.0).abs() < 1e-12, "{l}");
     }
 
@@ -431,7 +441,10 @@ mod tests {
         assert!((c11 / (3.0 * c12) - 1.0).abs() < 1e-12, "{c11} vs 3·{c12}");
         for deg in [7.5, 15.0, 22.5, 30.0, 45.0, 83.0] {
             let (a, b) = moduli_along(LatticeKind::Triangular, &st, f64::to_radians(deg));
-            assert!((a / c11 - 1.0).abs() < 1e-12 && (b / c12 - 1.0).abs() < 1e-12, "{deg}°");
+            assert!(
+                (a / c11 - 1.0).abs() < 1e-12 && (b / c12 - 1.0).abs() < 1e-12,
+                "{deg}°"
+            );
         }
         let f = FamilyElasticity::new(LatticeKind::Triangular, &st, 3.015, EdgeWeights::None);
         assert!((f.poisson_ratio - 1.0 / 3.0).abs() < 1e-12 && (f.anisotropy - 1.0).abs() < 1e-12);
@@ -455,16 +468,26 @@ mod tests {
             let n = 120;
             for a in -n..=n {
                 for b in -n..=n {
-                    let (t1, t2) = (PI * f64::from(a) / f64::from(n), PI * f64::from(b) / f64::from(n));
+                    let (t1, t2) = (
+                        PI * f64::from(a) / f64::from(n),
+                        PI * f64::from(b) / f64::from(n),
+                    );
                     let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
                     for &(i, j) in &st {
                         let (x, y) = kind.offset(i, j);
                         let l2 = x * x + y * y;
                         let w = (1.0 - (t1 * f64::from(i) + t2 * f64::from(j)).cos()) / l2.sqrt();
-                        (xx, xy, yy) = (xx + w * x * x / l2, xy + w * x * y / l2, yy + w * y * y / l2);
+                        (xx, xy, yy) = (
+                            xx + w * x * x / l2,
+                            xy + w * x * y / l2,
+                            yy + w * y * y / l2,
+                        );
                     }
                     let lam = 0.5 * (xx + yy) + (0.25 * (xx - yy) * (xx - yy) + xy * xy).sqrt();
-                    assert!(lam <= l * (1.0 + 1e-12), "h = {hf}: θ = ({t1}, {t2}): {lam} > {l}");
+                    assert!(
+                        lam <= l * (1.0 + 1e-12),
+                        "h = {hf}: θ = ({t1}, {t2}): {lam} > {l}"
+                    );
                     top = top.max(lam);
                 }
             }

@@ -267,11 +267,19 @@ fn diametral_cut(scene: &Scene) -> usize {
     let columns = (scene.body.size() / scene.body.spacing()).round();
     match kind {
         crate::components::LatticeKind::Square => {
-            let per_column: i32 = st.iter().filter(|&&(_, dj)| dj > 0).map(|&(_, dj)| dj).sum();
+            let per_column: i32 = st
+                .iter()
+                .filter(|&&(_, dj)| dj > 0)
+                .map(|&(_, dj)| dj)
+                .sum();
             (f64::from(per_column) * columns) as usize
         }
         crate::components::LatticeKind::Triangular => {
-            let per_length: f64 = st.iter().map(|&(i, j)| kind.offset(i, j).0.abs()).sum::<f64>() / 2.0;
+            let per_length: f64 = st
+                .iter()
+                .map(|&(i, j)| kind.offset(i, j).0.abs())
+                .sum::<f64>()
+                / 2.0;
             (per_length * columns) as usize
         }
     }

@@ -143,7 +143,8 @@ impl Scene {
                     }
                 };
                 let exact = self.body.lattice() == super::LatticeKind::Square;
-                for (field, side, pitch) in [("body.width", width, cx), ("body.height", height, cy)] {
+                for (field, side, pitch) in [("body.width", width, cx), ("body.height", height, cy)]
+                {
                     let n = side / pitch;
                     if !(n.is_finite() && (4.0..=20_000.5).contains(&n))
                         || (exact && (n - n.round()).abs() > 1e-6 * n)

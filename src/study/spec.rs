@@ -298,7 +298,9 @@ impl AxisValue {
                 let ratio = x / *diameter;
                 let n = (f64::from(*nodes_per_diameter) * ratio).round();
                 if !(4.0..=20_000.0).contains(&n) {
-                    return Err(format!("D = {x} m needs {n} nodes per diameter at the base's spacing"));
+                    return Err(format!(
+                        "D = {x} m needs {n} nodes per diameter at the base's spacing"
+                    ));
                 }
                 *diameter = x;
                 *nodes_per_diameter = n as u32;
@@ -528,10 +530,11 @@ impl Study {
         base: impl Fn(&str) -> Result<Scene, Box<SceneError>>,
     ) -> Result<Study, StudyError> {
         let mut study: Study = crate::scene::ron_options()
-            .from_str(text).map_err(|source| StudyError::Parse {
-            path: PathBuf::from("<string>"),
-            source: Box::new(source),
-        })?;
+            .from_str(text)
+            .map_err(|source| StudyError::Parse {
+                path: PathBuf::from("<string>"),
+                source: Box::new(source),
+            })?;
         match &mut study.base {
             Base::Path(p) => {
                 study.base = Base::Inline(Box::new(base(p).map_err(StudyError::Base)?));

@@ -152,7 +152,10 @@ pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
         .collect();
     let e = 1e-6;
     let mut c = [[0.0; 3]; 3];
-    for (k, strain) in [[e, 0.0, 0.0], [0.0, e, 0.0], [0.0, 0.0, e]].iter().enumerate() {
+    for (k, strain) in [[e, 0.0, 0.0], [0.0, e, 0.0], [0.0, 0.0, e]]
+        .iter()
+        .enumerate()
+    {
         // Engineering shear: u = (ε_xx x + γ/2 y, γ/2 x + ε_yy y).
         let pos: Vec<crate::math::Vector> = ref_pos
             .iter()

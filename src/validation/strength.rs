@@ -442,7 +442,10 @@ pub fn grid_orientation_case(
             Tolerance::Below,
         ));
         r.check(Check::info(
-            format!("defective: mean signed peak change, grid at {angle}° (s.e. {:.4})", sd / k.sqrt()),
+            format!(
+                "defective: mean signed peak change, grid at {angle}° (s.e. {:.4})",
+                sd / k.sqrt()
+            ),
             mean,
             0.0,
         ));
