@@ -91,7 +91,7 @@ const CASES: &[Case] = &[
     // Ranges.
     range(
         "wrong_version.ron",
-        &["`version`", "versions 1 to 2, got 3"],
+        &["`version`", "versions 1 to 3, got 4"],
     ),
     range(
         "horizon_given_twice.ron",

@@ -3,6 +3,7 @@
 
 use std::f64::consts::PI;
 
+use super::partial_area::{cell_reach, partial_area};
 use super::{EdgeWeights, Fracture, Loading, Micromodulus, Scene, TimeStepSpec};
 use crate::components::{LatticeKind, TRIANGULAR_PITCH};
 
@@ -31,8 +32,11 @@ pub struct Derived {
     pub fracture_energy: f64,
     /// The lattice of the body.
     pub lattice: LatticeKind,
-    /// Grid offsets `(di, dj)` of a node's family (all within the horizon).
+    /// Grid offsets `(di, dj)` of a node's family ([`family`]): those within the horizon, and
+    /// with partial areas also those whose cell reaches into it.
     pub stencil: Vec<(i32, i32)>,
+    /// The quadrature weight of each member of `stencil` (1 for a full cell).
+    pub stencil_weights: Vec<f64>,
     /// Node mass `ρ·dx²` (kg per unit thickness).
     pub node_mass: f64,
     /// Bar wave speed `sqrt(E/ρ)` (m/s).
@@ -83,8 +87,8 @@ impl Derived {
         let rho = scene.material.density;
         let analytic_c = 9.0 * e / (PI * h.powi(3));
         let lattice = scene.body.lattice();
-        let stencil = stencil(lattice, hf);
-        let family = FamilyElasticity::new(lattice, &stencil, hf, scene.material.edge_weights);
+        let members = family(lattice, hf, scene.material.edge_weights());
+        let family = FamilyElasticity::new(lattice, &members, hf);
         let c = match scene.material.micromodulus {
             Micromodulus::Analytic => analytic_c,
             Micromodulus::Calibrated => analytic_c / family.youngs_modulus_ratio,
@@ -98,9 +102,9 @@ impl Derived {
         // Silling & Askari (2005): dt < sqrt(2ρ / Σ_j c·V_j/|ξ_j|), i.e. sqrt(2m / Σ_j k/|ξ_j|), a
         // bound that holds for any arrangement of bonds. Reported for comparison only: the step
         // uses the grid's own limit, [`lattice_stiffness`] (README § The model).
-        let spring_sum: f64 = stencil
+        let spring_sum: f64 = members
             .iter()
-            .map(|&(i, j)| k / (lattice.offset_len(i, j) * dx))
+            .map(|&((i, j), _)| k / (lattice.offset_len(i, j) * dx))
             .sum();
         // A foundation modulus `K = stiffness·E/D` (N/m² per unit thickness): a node's spring is
         // `K·dx`, so the contact arc under a given force does not depend on the resolution.
@@ -109,9 +113,7 @@ impl Derived {
         let dt_silling_askari = (2.0 * m / (spring_sum + kc)).sqrt();
         // Leapfrog is stable while ω_max·dt < 2. A contact adds `k_c·nnᵀ + k_t·ttᵀ` to its node's
         // block of the stiffness, whose largest eigenvalue is `kc` since `k_t ≤ k_c` (validated).
-        let omega_max2 =
-            (lattice_stiffness(lattice, &stencil, hf, scene.material.edge_weights) * k / dx + kc)
-                / m;
+        let omega_max2 = (lattice_stiffness(lattice, &members) * k / dx + kc) / m;
         let dt_critical = 2.0 / omega_max2.sqrt();
         let dt = match scene.time_step {
             TimeStepSpec::Auto { safety } => safety * dt_critical,
@@ -154,7 +156,8 @@ impl Derived {
             critical_stretch: s0,
             fracture_energy: g,
             lattice,
-            stencil,
+            stencil: members.iter().map(|&(o, _)| o).collect(),
+            stencil_weights: members.iter().map(|&(_, w)| w).collect(),
             node_mass: m,
             bar_wave_speed: bar,
             wave_speed: wave,
@@ -192,17 +195,11 @@ pub struct FamilyElasticity {
 }
 
 impl FamilyElasticity {
-    /// The constants of the family of `stencil` at `horizon_factor` with `weights`.
-    pub fn new(
-        kind: LatticeKind,
-        stencil: &[(i32, i32)],
-        horizon_factor: f64,
-        weights: EdgeWeights,
-    ) -> Self {
+    /// The constants of `family` (offsets with their weights, [`family`]) at `horizon_factor`.
+    pub fn new(kind: LatticeKind, family: &[((i32, i32), f64)], horizon_factor: f64) -> Self {
         let (mut s4, mut s22) = (0.0, 0.0);
-        for &(i, j) in stencil {
+        for &((i, j), w) in family {
             let l = kind.offset_len(i, j);
-            let w = edge_weight(l, horizon_factor, weights);
             let (x, y) = kind.offset(i, j);
             let (c, s) = (x / l, y / l);
             s4 += w * l * c.powi(4);
@@ -222,10 +219,10 @@ impl FamilyElasticity {
 }
 
 /// The weight of a bond of length `length` (in spacings) at `horizon_factor` (see
-/// [`EdgeWeights`]).
+/// [`EdgeWeights`]). Partial areas depend on the bond's direction too: [`family`] gives them.
 pub fn edge_weight(length: f64, horizon_factor: f64, weights: EdgeWeights) -> f64 {
     match weights {
-        EdgeWeights::None => 1.0,
+        EdgeWeights::Full | EdgeWeights::PartialArea => 1.0,
         EdgeWeights::Linear => {
             if (length - horizon_factor).abs() <= 0.5 {
                 (horizon_factor + 0.5 - length).clamp(0.0, 1.0)
@@ -248,20 +245,15 @@ pub fn edge_weight(length: f64, horizon_factor: f64, weights: EdgeWeights) -> f6
 /// bound (which assumes every bond stretched at once by the worst possible pattern): a limit
 /// `sqrt(2/0.716) = 1.67` times longer. The nearest-neighbour grid (factor 1) gives 4, the
 /// `4K/m` of a mass-spring chain.
-pub fn lattice_stiffness(
-    kind: LatticeKind,
-    stencil: &[(i32, i32)],
-    horizon_factor: f64,
-    weights: EdgeWeights,
-) -> f64 {
+pub fn lattice_stiffness(kind: LatticeKind, family: &[((i32, i32), f64)]) -> f64 {
     // Each bond as its grid offset (the phase of a wave is `θ·(di, dj)` in grid coordinates, with
     // θ over [−π, π]² whatever the lattice) and its direction's projector.
-    let bonds: Vec<[f64; 5]> = stencil
+    let bonds: Vec<[f64; 5]> = family
         .iter()
-        .map(|&(i, j)| {
+        .map(|&((i, j), w)| {
             let (x, y) = kind.offset(i, j);
             let l = kind.offset_len(i, j);
-            let kappa = edge_weight(l, horizon_factor, weights) / l;
+            let kappa = w / l;
             [
                 f64::from(i),
                 f64::from(j),
@@ -352,6 +344,42 @@ pub fn stencil(kind: LatticeKind, horizon_factor: f64) -> Vec<(i32, i32)> {
     out
 }
 
+/// A node's bond family on lattice `kind` at `horizon_factor`: each grid offset with its
+/// quadrature weight, row by row in the order of [`stencil`]. With [`EdgeWeights::PartialArea`]
+/// it holds every offset whose cell reaches into the horizon, weighted by the part inside; else
+/// the stencil's offsets with the [`edge_weight`] of their length.
+pub fn family(
+    kind: LatticeKind,
+    horizon_factor: f64,
+    weights: EdgeWeights,
+) -> Vec<((i32, i32), f64)> {
+    match weights {
+        EdgeWeights::PartialArea => stencil(kind, horizon_factor + cell_reach(kind))
+            .into_iter()
+            .filter_map(|(i, j)| {
+                // Both ends of a bond must see the same weight bit for bit: take the one of
+                // the offset with `dj > 0` (or `dj = 0`, `di > 0`).
+                let (pi, pj) = if j > 0 || (j == 0 && i > 0) {
+                    (i, j)
+                } else {
+                    (-i, -j)
+                };
+                let w = partial_area(kind, pi, pj, horizon_factor);
+                (w > 1e-12).then_some(((i, j), w))
+            })
+            .collect(),
+        EdgeWeights::Full | EdgeWeights::Linear => stencil(kind, horizon_factor)
+            .into_iter()
+            .map(|(i, j)| {
+                (
+                    (i, j),
+                    edge_weight(kind.offset_len(i, j), horizon_factor, weights),
+                )
+            })
+            .collect(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -369,9 +397,8 @@ mod tests {
         // E 4.9% above the continuum, ν = 0.318.
         let f = FamilyElasticity::new(
             LatticeKind::Square,
-            &stencil(LatticeKind::Square, 3.015),
+            &family(LatticeKind::Square, 3.015, EdgeWeights::Full),
             3.015,
-            EdgeWeights::None,
         );
         assert!((f.c11_ratio - 1.0371).abs() < 1e-3, "{f:?}");
         assert!((f.youngs_modulus_ratio - 1.0486).abs() < 1e-3, "{f:?}");
@@ -384,9 +411,7 @@ mod tests {
         // largest 4 at q = (π, ·), so ω_max = 2·sqrt(k/(dx·m)) as for a chain of masses.
         let l = lattice_stiffness(
             LatticeKind::Square,
-            &stencil(LatticeKind::Square, 1.0),
-            1.0,
-            EdgeWeights::None,
+            &family(LatticeKind::Square, 1.0, EdgeWeights::Full),
         );
         assert!((l - 4.0).abs() < 1e-12, "{l}");
     }
@@ -400,7 +425,10 @@ mod tests {
             .iter()
             .map(|&(i, j)| 1.0 / f64::from(i * i + j * j).sqrt())
             .sum();
-        let l = lattice_stiffness(LatticeKind::Square, &st, 3.015, EdgeWeights::None);
+        let l = lattice_stiffness(
+            LatticeKind::Square,
+            &family(LatticeKind::Square, 3.015, EdgeWeights::Full),
+        );
         assert!((l / sum - 0.71592).abs() < 2e-5, "{}", l / sum);
         // Every sampled wave vector stays at or below it.
         for i in 0..=50 {
@@ -446,7 +474,11 @@ mod tests {
                 "{deg}°"
             );
         }
-        let f = FamilyElasticity::new(LatticeKind::Triangular, &st, 3.015, EdgeWeights::None);
+        let f = FamilyElasticity::new(
+            LatticeKind::Triangular,
+            &family(LatticeKind::Triangular, 3.015, EdgeWeights::Full),
+            3.015,
+        );
         assert!((f.poisson_ratio - 1.0 / 3.0).abs() < 1e-12 && (f.anisotropy - 1.0).abs() < 1e-12);
         // The square family, for contrast: C11 varies by 2.3% between 0° and 45°.
         let sq = stencil(LatticeKind::Square, 3.015);
@@ -463,7 +495,7 @@ mod tests {
         for hf in [TRIANGULAR_PITCH, 3.015, 4.015] {
             let kind = LatticeKind::Triangular;
             let st = stencil(kind, hf);
-            let l = lattice_stiffness(kind, &st, hf, EdgeWeights::None);
+            let l = lattice_stiffness(kind, &family(kind, hf, EdgeWeights::Full));
             let mut top: f64 = 0.0;
             let n = 120;
             for a in -n..=n {
@@ -499,10 +531,39 @@ mod tests {
         // k/dx with a = 1.0746·dx.
         let nn = lattice_stiffness(
             LatticeKind::Triangular,
-            &stencil(LatticeKind::Triangular, TRIANGULAR_PITCH),
-            TRIANGULAR_PITCH,
-            EdgeWeights::None,
+            &family(LatticeKind::Triangular, TRIANGULAR_PITCH, EdgeWeights::Full),
         );
         assert!((nn - 6.0 / TRIANGULAR_PITCH).abs() < 1e-9, "{nn}");
+    }
+
+    #[test]
+    fn partial_areas_follow_the_continuum_as_the_horizon_grows() {
+        // Full cells: the family's E jumps by 0.86–1.13 of the continuum's as the horizon crosses
+        // shells of neighbours. Cut cells: within 3.5% at every horizon from 2.5 to 5 spacings
+        // on both lattices, and the weights of the neighbours sum to the horizon's area less the
+        // node's own cell, πh²/dx² − 1.
+        for kind in [LatticeKind::Square, LatticeKind::Triangular] {
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for hf in [2.5, 3.015, 3.3, 3.6, 4.015, 5.0] {
+                let full = FamilyElasticity::new(kind, &family(kind, hf, EdgeWeights::Full), hf);
+                lo = lo.min(full.youngs_modulus_ratio);
+                hi = hi.max(full.youngs_modulus_ratio);
+                let f = family(kind, hf, EdgeWeights::PartialArea);
+                let e = FamilyElasticity::new(kind, &f, hf).youngs_modulus_ratio;
+                assert!((e - 1.0).abs() < 0.035, "{kind:?} h = {hf}: E ratio {e}");
+                let sum: f64 = f.iter().map(|&(_, w)| w).sum();
+                assert!(
+                    (sum - (PI * hf * hf - 1.0)).abs() < 1e-9,
+                    "{kind:?} h = {hf}: Σw {sum}"
+                );
+            }
+            assert!(hi - lo > 0.19, "{kind:?}: full-cell E from {lo} to {hi}");
+        }
+        // The triangular family at the reference horizon: 36 members (the shell at 3 pitches
+        // joins with its slivers), still isotropic.
+        let f = family(LatticeKind::Triangular, 3.015, EdgeWeights::PartialArea);
+        assert_eq!(f.len(), 36);
+        let e = FamilyElasticity::new(LatticeKind::Triangular, &f, 3.015);
+        assert!((e.poisson_ratio - 1.0 / 3.0).abs() < 1e-12, "{e:?}");
     }
 }

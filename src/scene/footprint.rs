@@ -56,7 +56,10 @@ impl Scene {
     pub fn footprint(&self) -> Footprint {
         let hf = self.body.horizon_factor();
         let kind = self.body.lattice();
-        let st = super::stencil(kind, hf);
+        let st: Vec<(i32, i32)> = super::family(kind, hf, self.material.edge_weights())
+            .into_iter()
+            .map(|(o, _)| o)
+            .collect();
         let slots = st.len() as u64;
         // The grid keeps one of the two slots `±(di, dj)` of each pair.
         let grid_slots = slots / 2;

@@ -79,5 +79,10 @@ impl Scene {
                 .lattice_mut()
                 .get_or_insert(super::LatticeKind::Square);
         }
+        if self.version <= 2 {
+            self.material
+                .edge_weights
+                .get_or_insert(super::EdgeWeights::Full);
+        }
     }
 }

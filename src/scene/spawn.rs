@@ -64,13 +64,33 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         &mut bonds,
         d.bond_stiffness,
     );
-    if scene.material.edge_weights != EdgeWeights::None {
+    if scene.material.edge_weights() == EdgeWeights::PartialArea {
+        // A cut cell's weight depends on the bond's direction as well as its length: look it up
+        // by the bond's grid offset.
+        let weight: std::collections::HashMap<(i32, i32), f64> = d
+            .stencil
+            .iter()
+            .copied()
+            .zip(d.stencil_weights.iter().copied())
+            .collect();
+        for u in 0..nodes.len() {
+            let cu = lattice.cell[u];
+            for b in bonds.row(u) {
+                let cv = lattice.cell[bonds.neighbor[b] as usize];
+                let w = weight[&(cv[0] - cu[0], cv[1] - cu[1])];
+                if w != 1.0 {
+                    let k = bonds.stiffness[b] * w;
+                    bonds.set_stiffness(b, k);
+                }
+            }
+        }
+    } else if scene.material.edge_weights() != EdgeWeights::Full {
         let hf = scene.body.horizon_factor();
         for b in 0..bonds.neighbor.len() {
             let w = edge_weight(
                 bonds.rest_len[b] / d.spacing,
                 hf,
-                scene.material.edge_weights,
+                scene.material.edge_weights(),
             );
             if w != 1.0 {
                 let k = bonds.stiffness[b] * w;

@@ -5,16 +5,17 @@
 use serde::{Deserialize, Serialize};
 
 /// The current scene format version. Version 2 made the triangular lattice the default of a
-/// body that names none; a version-1 scene keeps the square grid it was written for
+/// body that names none, version 3 the partial-area weights ([`EdgeWeights::PartialArea`]) of a
+/// material that names none; an older scene keeps the discretization it was written for
 /// ([`Scene::migrate`]), so it gives the results it gave.
-pub const SCENE_VERSION: u32 = 2;
+pub const SCENE_VERSION: u32 = 3;
 
 /// One test: a body, its material and defects, how it is loaded and when it ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Format version: [`SCENE_VERSION`], or 1 (read as a square-grid body where the body
-    /// names no lattice).
+    /// Format version: [`SCENE_VERSION`], 2 (read with full-cell weights where the material
+    /// names none) or 1 (read, besides, as a square-grid body where the body names no lattice).
     pub version: u32,
     /// Name used for the output folder (`out/<name>`).
     #[serde(default = "default_name")]
@@ -244,10 +245,19 @@ pub struct MaterialSpec {
     /// How the micromodulus `c` is set from `E` (default `Analytic`).
     #[serde(default)]
     pub micromodulus: Micromodulus,
-    /// Weights of the bonds near the horizon's edge (default `None`: every bond within the horizon
-    /// has full weight).
+    /// Quadrature weights of the bonds near the horizon's edge. Absent: `PartialArea` in a
+    /// version-3 scene, `Full` in the versions before it (the weights they were run with). Read
+    /// it with [`MaterialSpec::edge_weights`].
     #[serde(default)]
-    pub edge_weights: EdgeWeights,
+    pub edge_weights: Option<EdgeWeights>,
+}
+
+impl MaterialSpec {
+    /// The scene's quadrature weights, its default filled in ([`Scene::migrate`] fills it for
+    /// the older versions).
+    pub fn edge_weights(&self) -> EdgeWeights {
+        self.edge_weights.unwrap_or(EdgeWeights::PartialArea)
+    }
 }
 
 /// How the micromodulus `c` follows from Young's modulus.
@@ -269,16 +279,25 @@ pub enum Micromodulus {
 }
 
 /// Weights of the bonds whose length is near the horizon.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum EdgeWeights {
-    /// Full weight for every bond within the horizon (the engine's default).
-    #[default]
-    None,
+    /// Full weight for every node within the horizon, none for the others (the default before
+    /// scene version 3; read from the older name `None` too).
+    #[serde(alias = "None")]
+    Full,
     /// The partial-volume weight of LAMMPS's `peri/pmb` (Parks et al. 2008): a bond of length `ℓ`
     /// with `|ℓ − h| ≤ dx/2` gets `(h + dx/2 − ℓ)/dx`. With it the engine solves the same discrete
     /// equations as LAMMPS on a one-layer slab (`tests/peers/`).
     Linear,
+    /// Exact partial areas: each neighbour weighted by the fraction of its cell (its Voronoi
+    /// cell: a square on the square lattice, a hexagon on the triangular one) that lies inside
+    /// the horizon, so nodes just beyond the horizon take part with their sliver (Seleson 2014).
+    /// The family then follows the continuum as the horizon grows instead of jumping at each
+    /// shell of neighbours: its moduli and fracture energy come within ~1% of the continuum's at
+    /// `h = 3.015·dx`, at the cost of the extra shell's bonds (36 against 30 a node on the
+    /// triangular lattice).
+    PartialArea,
 }
 
 /// How the critical stretch `s0` is set; `G = 9 E h s0² / (4π)` ties the two.

@@ -630,7 +630,7 @@ mod tests {
         {
             *nodes_per_diameter = 64;
         }
-        scene.material.edge_weights = crate::scene::EdgeWeights::Linear;
+        scene.material.edge_weights = Some(crate::scene::EdgeWeights::Linear);
         let sim = crate::sim::Sim::from_scene(&scene).unwrap();
         let bonds = sim.body().1;
         assert!(bonds.stiffness.iter().any(|&k| k != bonds.stiffness[0]));

@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 
 use crate::discretize::segments_cross;
 use crate::math::{Real, Vector};
-use crate::scene::{Derived, EdgeWeights, LatticeKind, Micromodulus, Scene, edge_weight, stencil};
+use crate::scene::{Derived, EdgeWeights, LatticeKind, Micromodulus, Scene, family};
 use crate::sim::Sim;
 
 use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
@@ -32,13 +32,12 @@ pub fn family_ratio(
     angle: Real,
 ) -> Real {
     let n = Vector::new(angle.cos(), angle.sin());
-    let sum: Real = stencil(kind, horizon_factor)
+    let sum: Real = family(kind, horizon_factor, weights)
         .iter()
-        .map(|&(i, j)| {
+        .map(|&((i, j), w)| {
             let (x, y) = kind.offset(i, j);
             let v = Vector::new(x, y);
-            let l = v.length();
-            edge_weight(l, horizon_factor, weights) * l * v.dot(n).abs()
+            w * v.length() * v.dot(n).abs()
         })
         .sum();
     sum / horizon_factor.powi(4)
@@ -92,7 +91,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
     let sim = Sim::from_scene(s).expect("a valid scene");
     let d: Derived = sim.derived().clone();
     let hf = s.body.horizon_factor();
-    let w = s.material.edge_weights;
+    let w = s.material.edge_weights();
     let kind = s.body.lattice();
     let g = d.fracture_energy;
     let dx = d.spacing;
