@@ -531,3 +531,56 @@ fn check_on_a_study_prints_what_it_will_run() {
         assert!(text.contains(line), "{line}: {text}");
     }
 }
+
+#[test]
+fn an_extracted_test_reruns_to_the_row_it_gave() {
+    // Random orientation too, so the extracted scene must carry the sample's own grid angle.
+    let dir = tmp("extract");
+    let mut s = Study::load(Path::new(TINY)).unwrap();
+    s.orientation = perigrain::study::spec::Orientation::Random;
+    let plan = s.plan().unwrap();
+    study::run_study(&plan, &dir, &quiet()).unwrap();
+    let row = rows(&dir, table::TESTS_CSV)
+        .into_iter()
+        .find(|r| r.point == 2 && r.sample == 1)
+        .unwrap();
+    let out = dir.join("one.ron");
+    let st = perigrain(&[
+        "extract",
+        dir.to_str().unwrap(),
+        "--point",
+        "2",
+        "--sample",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .status()
+    .unwrap();
+    assert!(st.success());
+    let scene = perigrain::scene::load(&out).unwrap();
+    let mut sim = perigrain::prelude::Sim::from_scene(&scene).unwrap();
+    sim.run();
+    let peak = sim
+        .world
+        .resource::<perigrain::resources::Recorder>()
+        .peak_force;
+    assert_eq!(
+        peak, row.peak_force,
+        "rerun {peak} vs row {}",
+        row.peak_force
+    );
+    // A point or sample the study does not have is bad input, named.
+    let bad = perigrain(&[
+        "extract",
+        dir.to_str().unwrap(),
+        "--point",
+        "7",
+        "--sample",
+        "0",
+    ])
+    .output()
+    .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("points 0 to 2"));
+}

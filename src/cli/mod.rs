@@ -1,8 +1,9 @@
-//! Command line: `perigrain run | check | study | report | validate`. The only place that uses
+//! Command line: `perigrain run | check | study | report | extract | validate`. The only place that uses
 //! `anyhow`; library errors become one message and exit status 2 (bad input: scenes, studies,
 //! checkpoints) or 1 (a run that failed).
 
 mod check;
+mod extract;
 mod report;
 mod run;
 mod study;
@@ -39,6 +40,8 @@ enum Command {
     Study(study::StudyArgs),
     /// Merge study folders (shards) and remake the fits, figures and report.
     Report(report::ReportArgs),
+    /// Write one test of a study folder as a standalone scene file, to rerun it with `run`.
+    Extract(extract::ExtractArgs),
     /// Run the verification suite: measured vs expected for ten cases, validation.json and plots.
     Validate(validate::ValidateArgs),
 }
@@ -75,6 +78,7 @@ pub fn main() -> i32 {
         Command::Check { scene } => check::check(&scene),
         Command::Study(args) => study::study(&args),
         Command::Report(args) => report::report(&args),
+        Command::Extract(args) => extract::extract(&args),
         Command::Validate(args) => validate::validate(&args),
     };
     match result {

@@ -1,0 +1,92 @@
+//! `perigrain extract DIR --point P --sample S`: one test of a study folder as a standalone scene,
+//! to rerun and look at in detail (`perigrain run` writes every picture and field of it).
+
+use std::path::PathBuf;
+
+use crate::study::{StudyError, TestKey, runner::read_folder_study};
+
+/// Arguments of `perigrain extract`.
+#[derive(Debug, clap::Args)]
+pub struct ExtractArgs {
+    /// A study folder (the one `perigrain study` wrote, holding `study.ron`).
+    pub dir: PathBuf,
+    /// The point (the `point` column of `tests.csv`).
+    #[arg(long, required_unless_present = "reference", requires = "sample")]
+    pub point: Option<usize>,
+    /// The sample (the `sample` column of `tests.csv`).
+    #[arg(long, requires = "point")]
+    pub sample: Option<u32>,
+    /// A defect-free reference test instead (its index in `references.csv`).
+    #[arg(long, conflicts_with_all = ["point", "sample"])]
+    pub reference: Option<usize>,
+    /// Where to write the scene (default: `DIR/extract/<test name>.ron`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `perigrain extract`.
+pub fn extract(args: &ExtractArgs) -> anyhow::Result<i32> {
+    let fail = |e: StudyError| {
+        eprintln!("error: {e}");
+        Ok(super::EXIT_BAD_INPUT)
+    };
+    let study = match read_folder_study(&args.dir) {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    let plan = match study.plan() {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    let key = match (args.reference, args.point, args.sample) {
+        (Some(r), ..) if r < plan.references.len() => TestKey::Reference(r),
+        (Some(r), ..) => {
+            eprintln!(
+                "error: --reference {r}: the study has {} reference test(s)",
+                plan.references.len()
+            );
+            return Ok(super::EXIT_BAD_INPUT);
+        }
+        (None, Some(p), Some(s)) if p < plan.points.len() && s < study.samples => TestKey::Sample {
+            point: p,
+            sample: s,
+        },
+        (None, Some(p), Some(s)) => {
+            eprintln!(
+                "error: --point {p} --sample {s}: the study has points 0 to {} and samples 0 to {}",
+                plan.points.len().saturating_sub(1),
+                study.samples.saturating_sub(1)
+            );
+            return Ok(super::EXIT_BAD_INPUT);
+        }
+        _ => unreachable!("clap requires --point with --sample, or --reference"),
+    };
+    let scene = plan.scene(key);
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.dir.join("extract").join(format!("{}.ron", scene.name)));
+    let what = match key {
+        TestKey::Reference(r) => format!("reference {r}"),
+        TestKey::Sample { point, sample } => {
+            format!(
+                "point {point} ({}), sample {sample}",
+                plan.points[point].label
+            )
+        }
+    };
+    let text = format!(
+        "// {what} of the study in {}: seed {}. Rerun with `perigrain run {}`.\n{}\n",
+        args.dir.display(),
+        scene.seed,
+        out.display(),
+        ron::ser::to_string_pretty(&scene, ron::ser::PrettyConfig::new().struct_names(true))
+            .expect("a scene serializes")
+    );
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)?;
+    }
+    std::fs::write(&out, text)?;
+    println!("scene             {} ({what})", out.display());
+    Ok(0)
+}
