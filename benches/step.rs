@@ -7,6 +7,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use perigrain::components::Precision;
 use perigrain::prelude::*;
+use perigrain::scene::BrazilianSpec;
 use perigrain::systems::forces::{bond_forces, bond_forces_csr};
 
 fn reference() -> Sim {
@@ -16,10 +17,10 @@ fn reference() -> Sim {
     // and with the default's 8 m/s approach they would run the test into fracture, where each
     // step's cost depends on how far it got. Over 5 000 steps this closes the plates by 17 µm,
     // an elastic state in which bonds carry stretch but none breaks.
-    scene.loading = perigrain::scene::Loading::Brazilian {
+    scene.loading = perigrain::scene::Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.5,
         approach: perigrain::scene::Approach::Constant,
-    };
+    });
     let mut sim = Sim::from_scene(&scene).expect("default scene builds");
     // Load the disk a little so bonds carry stretch, as in a real test.
     sim.run_steps(200);

@@ -1,55 +1,15 @@
 //! The simulation: a `bevy_ecs` world and the `Step` schedule that advances it.
 
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor};
 use bevy_ecs::system::ScheduleSystem;
 
 use crate::analysis::{self, TestResults};
 use crate::components::{Bonds, Nodes};
 use crate::resources::{Clock, EndReason, Status};
 use crate::scene::{Derived, Scene, SceneError};
+pub use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems};
 use crate::systems::{contact, damping, end_of_test, failure, forces, integrate, record};
-
-/// Label of the schedule that advances the world by one time step.
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct Step;
-
-/// Phases of one velocity-Verlet step, in run order. Every system of the engine and of the
-/// loading plugins sits in one of them.
-#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum StepSystems {
-    /// First half-kick and drift ([`integrate::kick_and_drift`]).
-    KickDrift,
-    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates,
-    /// [`crate::loading::tension::TensionPlugin`] the grips, [`crate::loading::pulse::PulsePlugin`]
-    /// holds a plane wave, [`crate::loading::shear::ShearPlugin`] servoes and shears its top plate.
-    Loading,
-    /// Bond forces ([`forces::accumulate_bond_forces`]); overwrites the force arrays.
-    Forces,
-    /// Bond failure ([`failure::break_overstretched_bonds`]); the grips' force
-    /// ([`crate::loading::tension::TensionPlugin`]).
-    Failure,
-    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]); the contact
-    /// and damping work of an impact ([`crate::loading::impact::ImpactPlugin`]).
-    Contact,
-    /// Global viscous damping ([`damping::apply_damping`]).
-    Damping,
-    /// Second half-kick and the clock ([`integrate::kick`], [`integrate::advance_clock`]).
-    Kick,
-    /// Loading history ([`record::record_plate_force`]), overwritten by the loadings that measure
-    /// something else (tension, impact, shear plugins).
-    Record,
-    /// End-of-test and blow-up detection ([`end_of_test`]); an impact's separation
-    /// ([`crate::loading::impact::ImpactPlugin`]).
-    EndOfTest,
-}
-
-/// A piece of engine behaviour that adds its systems (and resources) to a [`Sim`]: the idea of
-/// bevy_app's `Plugin`, without the app.
-pub trait SimPlugin {
-    /// Adds the plugin's systems to `sim`.
-    fn build(&self, sim: &mut Sim);
-}
 
 /// Why a simulation could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -98,26 +58,11 @@ pub fn step_schedule() -> Schedule {
     s
 }
 
-/// The recorders of the loadings that measure something other than the plates' normal force
-/// (grips, a wall, a shear force): in [`StepSystems::Record`], after `record_plate_force`, whose
-/// values of the step they overwrite. One loading is active per run (each recorder queries its
-/// own loader), so they may run in any order among themselves: add a recorder with
-/// `.in_set(LoadingRecord).ambiguous_with(LoadingRecord)`.
-#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct LoadingRecord;
-
-/// The end conditions of the loadings that have their own (an impact's separation, a shear
-/// test's force drop): in [`StepSystems::EndOfTest`], after the generic checks, which win on the
-/// same step. One loading is active per run, so add a check with
-/// `.in_set(LoadingEnd).ambiguous_with(LoadingEnd)`.
-#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct LoadingEnd;
-
 /// The engine's own systems: integration, forces, failure, contact, damping, recording, end.
 pub struct CorePlugin;
 
 impl SimPlugin for CorePlugin {
-    fn build(&self, sim: &mut Sim) {
+    fn build(&self, sim: &mut SimBuilder<'_>) {
         use StepSystems::*;
         sim.add_systems(integrate::kick_and_drift.in_set(KickDrift));
         sim.add_systems(forces::accumulate_bond_forces.in_set(Forces));
@@ -152,17 +97,26 @@ impl Sim {
             scene: scene.clone(),
             derived,
         };
-        CorePlugin.build(&mut sim);
-        crate::loading::plates::PlatesPlugin.build(&mut sim);
-        crate::loading::tension::TensionPlugin.build(&mut sim);
-        crate::loading::pulse::PulsePlugin.build(&mut sim);
-        crate::loading::impact::ImpactPlugin.build(&mut sim);
-        crate::loading::shear::ShearPlugin.build(&mut sim);
+        sim.add_plugin(&CorePlugin);
+        // Only the scene's loading: the systems of the others would idle on every step.
+        scene.loading.spec().build(&mut SimBuilder {
+            world: &mut sim.world,
+            schedule: &mut sim.step,
+        });
         crate::scene::spawn(&mut sim.world, scene, &sim.derived);
         Ok(sim)
     }
 
-    /// Adds systems to the step schedule (what plugins call).
+    /// Lets `plugin` add its systems and resources.
+    pub fn add_plugin(&mut self, plugin: &dyn SimPlugin) -> &mut Self {
+        plugin.build(&mut SimBuilder {
+            world: &mut self.world,
+            schedule: &mut self.step,
+        });
+        self
+    }
+
+    /// Adds systems to the step schedule.
     pub fn add_systems<M>(
         &mut self,
         systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
@@ -236,9 +190,15 @@ impl Sim {
             .expect("a scene always spawns one body")
     }
 
+    /// The loading's own figures for `summary.json` (its `loading_results` object): empty for
+    /// the loadings whose figures are the generic ones.
+    pub fn loading_results(&self) -> Vec<(&'static str, f64)> {
+        self.scene.loading.spec().results(&self.world)
+    }
+
     /// Results of the test so far (peak force, strength, fragments, fields).
     pub fn results(&self) -> TestResults {
-        analysis::results(self)
+        analysis::results(&self.world, self.scene.output.damage_threshold)
     }
 
     /// A hash of every node position and bond state bit: equal hashes mean (with overwhelming

@@ -7,6 +7,7 @@ use common::{ok_scene, with_threads};
 use perigrain::discretize::segments_cross;
 use perigrain::prelude::*;
 use perigrain::resources::{FailureStats, Recorder};
+use perigrain::scene::BrazilianSpec;
 use perigrain::scene::{DefectSpec, Defects, Fracture, Loading};
 
 #[test]
@@ -253,7 +254,10 @@ fn a_defect_lowers_the_stiffness_of_exactly_the_bonds_crossing_it() {
     }
     // A segment of about 1.7 mm at 0.3125 mm spacing crosses dozens of bonds.
     assert!(crossing > 50, "{crossing} half-bonds cross");
-    assert!(matches!(scene.loading, Loading::Brazilian { .. }));
+    assert!(matches!(
+        scene.loading,
+        Loading::Brazilian(BrazilianSpec { .. })
+    ));
 }
 
 #[test]

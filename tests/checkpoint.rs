@@ -5,6 +5,7 @@
 
 mod common;
 
+use perigrain::scene::{BrazilianSpec, ImpactSpec};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -32,7 +33,8 @@ fn fingerprint(sim: &Sim) -> (u64, Vec<ForceSampleBits>, String, Option<EndReaso
         .collect();
     let stats = sim.world.resource::<FailureStats>();
     // The loading's own figures (the impact's energy budget, the shear forces) and history rows.
-    let loading: Vec<(&str, u64)> = perigrain::loading::summary(sim)
+    let loading: Vec<(&str, u64)> = sim
+        .loading_results()
         .into_iter()
         .map(|(k, v)| (k, v.to_bits()))
         .collect();
@@ -65,10 +67,10 @@ fn a_run_resumed_from_a_checkpoint_has_the_bits_of_a_straight_run() {
 #[test]
 fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
     let mut scene = common::ok_scene(SCENE);
-    scene.loading = perigrain::scene::Loading::Brazilian {
+    scene.loading = perigrain::scene::Loading::Brazilian(BrazilianSpec {
         plate_speed: 1.0,
         approach: perigrain::scene::Approach::fast(4.0, 5.0),
-    };
+    });
     // Measured: the first bond breaks near step 310 (the slow-down starts there and lasts about
     // 170 steps), the peak is near 790: a stop during the ramp-up, one during the slow-down, one
     // after.
@@ -78,7 +80,7 @@ fn a_fast_approach_resumes_in_the_middle_of_its_slow_down() {
 #[test]
 fn a_three_speed_approach_resumes_with_its_window_of_recent_breaks() {
     let mut scene = common::ok_scene(SCENE);
-    scene.loading = perigrain::scene::Loading::Brazilian {
+    scene.loading = perigrain::scene::Loading::Brazilian(BrazilianSpec {
         plate_speed: 1.0,
         approach: perigrain::scene::Approach::Fast {
             speed: 4.0,
@@ -89,7 +91,7 @@ fn a_three_speed_approach_resumes_with_its_window_of_recent_breaks() {
             intense: 0.04,
             final_at_load: 0.75,
         },
-    };
+    });
     // Measured: the first bonds break near step 265, the between speed holds from about 325, the
     // final slow-down runs from about 495 to 570, the peak is near 670: a stop at the between
     // speed, one in the final slow-down, one after.
@@ -392,7 +394,7 @@ fn impact_and_shear_runs_resume_with_the_bits_of_a_straight_run() {
     // step 12, peaks near step 125 and ends at 1 044 (stops during the contact, while the debris
     // flies, and late), the shear test confines, then shears (a stop in each phase).
     let mut impact = common::ok_scene("impact_small.ron");
-    if let perigrain::scene::Loading::Impact { speed, .. } = &mut impact.loading {
+    if let perigrain::scene::Loading::Impact(ImpactSpec { speed, .. }) = &mut impact.loading {
         *speed = 20.0;
     }
     resumed_runs_match_the_straight_run(&impact, [70, 270, 820]);

@@ -6,12 +6,13 @@ mod common;
 use common::{ok_scene, shipped_scene, with_threads};
 use perigrain::loading::impact;
 use perigrain::prelude::*;
+use perigrain::scene::ImpactSpec;
 use perigrain::scene::Loading;
 
 /// The small impact scene at `speed` (m/s).
 fn at_speed(speed: f64) -> Scene {
     let mut s = ok_scene("impact_small.ron");
-    let Loading::Impact { speed: v, .. } = &mut s.loading else {
+    let Loading::Impact(ImpactSpec { speed: v, .. }) = &mut s.loading else {
         panic!("an impact scene");
     };
     *v = speed;
@@ -23,7 +24,7 @@ fn run(scene: &Scene) -> (Sim, Vec<(&'static str, f64)>) {
     let mut sim = Sim::from_scene(scene).unwrap();
     let reason = sim.run();
     assert_eq!(reason, EndReason::Separated, "{}", scene.name);
-    let figures = impact::summary(&sim);
+    let figures = impact::summary(&sim.world);
     (sim, figures)
 }
 
@@ -113,7 +114,7 @@ fn energy_is_balanced_without_damping() {
 /// The 8 m/s impact at 30° from the wall's normal, spinning at 2000 rad/s.
 fn oblique() -> Scene {
     let mut s = at_speed(8.0);
-    if let Loading::Impact { angle, spin, .. } = &mut s.loading {
+    if let Loading::Impact(ImpactSpec { angle, spin, .. }) = &mut s.loading {
         *angle = 30.0;
         *spin = 2000.0;
     }
@@ -174,7 +175,7 @@ fn the_shipped_scene_is_valid_and_small() {
 #[test]
 fn a_grazing_angle_is_refused_naming_the_field() {
     let mut s = at_speed(8.0);
-    if let Loading::Impact { angle, .. } = &mut s.loading {
+    if let Loading::Impact(ImpactSpec { angle, .. }) = &mut s.loading {
         *angle = 90.0;
     }
     match s.validate() {

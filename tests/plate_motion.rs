@@ -9,13 +9,14 @@ use perigrain::components::Measured;
 use perigrain::loading::plates::SpeedProgram;
 use perigrain::prelude::*;
 use perigrain::resources::FailureStats;
+use perigrain::scene::BrazilianSpec;
 use perigrain::scene::{Approach, Loading};
 
 fn with_approach(mut scene: Scene, plate_speed: f64, approach: Approach) -> Scene {
-    scene.loading = Loading::Brazilian {
+    scene.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed,
         approach,
-    };
+    });
     scene
 }
 

@@ -6,6 +6,7 @@
 mod common;
 
 use perigrain::prelude::*;
+use perigrain::scene::BrazilianSpec;
 use perigrain::scene::{Body, Loading};
 
 fn peak(scene: &Scene) -> (f64, u64) {
@@ -28,18 +29,18 @@ fn halving_the_plate_speed_changes_the_peak_force_by_under_3_percent() {
         };
         *nodes_per_diameter = n.parse().unwrap();
     }
-    let Loading::Brazilian {
+    let Loading::Brazilian(BrazilianSpec {
         plate_speed,
         approach,
-    } = scene.loading
+    }) = scene.loading
     else {
         panic!("brazilian_intact.ron is a Brazilian test")
     };
     let (fast, fast_steps) = peak(&scene);
-    scene.loading = Loading::Brazilian {
+    scene.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: plate_speed / 2.0,
         approach,
-    };
+    });
     let (slow, slow_steps) = peak(&scene);
     let change = (fast - slow).abs() / slow;
     eprintln!(

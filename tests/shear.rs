@@ -5,9 +5,10 @@ mod common;
 
 use common::{ok_scene, shipped_scene, with_threads};
 use perigrain::loading::history::LoadingHistory;
-use perigrain::loading::shear::ShearPlate;
+use perigrain::loading::shear::{ShearPhase, ShearPlate};
 use perigrain::prelude::*;
 use perigrain::scene::Loading;
+use perigrain::scene::ShearSpec;
 
 /// Column `name` of the rows of `shear.csv` recorded while shearing, over the last `fraction`
 /// of the shearing (the start-up transient left out).
@@ -26,7 +27,7 @@ fn mean(v: &[f64]) -> f64 {
 
 fn block(shear_speed: f64) -> Scene {
     let mut s = ok_scene("shear_block.ron");
-    let Loading::Shear { shear_speed: v, .. } = &mut s.loading else {
+    let Loading::Shear(ShearSpec { shear_speed: v, .. }) = &mut s.loading else {
         panic!("a shear scene");
     };
     *v = shear_speed;
@@ -36,7 +37,7 @@ fn block(shear_speed: f64) -> Scene {
 #[test]
 fn the_normal_force_holds_its_set_value_while_shearing() {
     let scene = ok_scene("shear_small.ron");
-    let Loading::Shear { normal_force, .. } = scene.loading else {
+    let Loading::Shear(ShearSpec { normal_force, .. }) = scene.loading else {
         panic!("a shear scene");
     };
     let mut sim = Sim::from_scene(&scene).unwrap();
@@ -133,7 +134,7 @@ fn results_do_not_depend_on_the_thread_count() {
             let mut sim = Sim::from_scene(&scene).unwrap();
             sim.run_steps(3500);
             let shearing = {
-                let mut q = sim.world.query::<&ShearPlate>();
+                let mut q = sim.world.query::<&ShearPhase>();
                 q.iter(&sim.world).next().unwrap().shearing_since.is_some()
             };
             (sim.state_hash(), shearing)

@@ -9,6 +9,7 @@
 //! struct variant `Name {` of an enum), and each must be among the struct positions the walk
 //! visited; a new type without a scene exercising it fails this test until one is added here.
 
+use perigrain::scene::{BrazilianSpec, ImpactSpec, PulseSpec, ShearSpec, TensionSpec};
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -39,7 +40,7 @@ fn scenes() -> Vec<Scene> {
             std: 0.005,
         },
     };
-    brazilian.loading = Loading::Brazilian {
+    brazilian.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.25,
         approach: Approach::Fast {
             speed: 4.0,
@@ -50,7 +51,7 @@ fn scenes() -> Vec<Scene> {
             intense: 0.015,
             final_at_load: 0.75,
         },
-    };
+    });
     let mut tension = base();
     tension.body = Body::Rect {
         width: 0.01,
@@ -60,11 +61,11 @@ fn scenes() -> Vec<Scene> {
         horizon_factor: 3.015,
         horizon: None,
     };
-    tension.loading = Loading::Tension {
+    tension.loading = Loading::Tension(TensionSpec {
         grip_speed: 0.1,
         grip_length: 0.001,
         hold_at: Some(1e-6),
-    };
+    });
     tension.defects = Defects::List(vec![DefectSpec {
         a: (-0.001, 0.0001),
         b: (0.001, 0.0001),
@@ -79,23 +80,23 @@ fn scenes() -> Vec<Scene> {
     vec![
         brazilian,
         tension,
-        with(Loading::Pulse {
+        with(Loading::Pulse(PulseSpec {
             velocity: 1.0,
             width: 0.001,
             centre: 0.0,
             plane_wave: false,
-        }),
-        with(Loading::Impact {
+        })),
+        with(Loading::Impact(ImpactSpec {
             speed: 5.0,
             angle: 10.0,
             spin: 0.0,
             settle_transits: 5.0,
-        }),
-        with(Loading::Shear {
+        })),
+        with(Loading::Shear(ShearSpec {
             normal_force: 1e4,
             shear_speed: 0.5,
             servo_speed: 1.0,
-        }),
+        })),
     ]
 }
 
@@ -117,30 +118,62 @@ fn struct_positions(text: &str) -> Vec<(usize, String)> {
         .collect()
 }
 
-/// The structs and struct variants declared in `src/scene/types.rs`.
+/// The files that declare types of the scene format: the scene's own, the defect population's,
+/// and each loading's (whose scene type `XSpec` is written as the variant `X(…)`).
+const FORMAT_SOURCES: &[(&str, &str)] = &[
+    ("types.rs", include_str!("../src/scene/types.rs")),
+    (
+        "defect_spec.rs",
+        include_str!("../src/discretize/defect_spec.rs"),
+    ),
+    ("brazilian.rs", include_str!("../src/loading/brazilian.rs")),
+    ("tension.rs", include_str!("../src/loading/tension.rs")),
+    ("pulse.rs", include_str!("../src/loading/pulse.rs")),
+    ("impact.rs", include_str!("../src/loading/impact.rs")),
+    ("shear.rs", include_str!("../src/loading/shear.rs")),
+];
+
+/// The structs and struct variants of the scene format: the types marked
+/// `#[serde(deny_unknown_fields)]` in [`FORMAT_SOURCES`], and the struct variants of such enums.
 fn declared_types() -> BTreeSet<String> {
-    let source = include_str!("../src/scene/types.rs");
     let mut out = BTreeSet::new();
-    let mut in_enum = false;
-    for line in source.lines() {
-        if line.starts_with("pub enum ") {
-            in_enum = true;
-        } else if line.starts_with('}') {
-            in_enum = false;
-        }
-        if let Some(rest) = line.strip_prefix("pub struct ")
-            && let Some(name) = rest.strip_suffix(" {")
-        {
-            out.insert(name.to_string());
-        }
-        // A struct variant: four spaces, a capitalized name, ` {`.
-        if in_enum
-            && let Some(rest) = line.strip_prefix("    ")
-            && let Some(name) = rest.strip_suffix(" {")
-            && name.starts_with(|c: char| c.is_ascii_uppercase())
-            && name.chars().all(|c| c.is_ascii_alphanumeric())
-        {
-            out.insert(name.to_string());
+    for (file, source) in FORMAT_SOURCES {
+        let in_loading = !matches!(*file, "types.rs" | "defect_spec.rs");
+        let mut in_enum = false;
+        let mut marked = false;
+        for line in source.lines() {
+            if line == "#[serde(deny_unknown_fields)]" {
+                marked = true;
+                continue;
+            }
+            if line.starts_with("pub enum ") {
+                in_enum = marked;
+            } else if line.starts_with('}') {
+                in_enum = false;
+            }
+            if let Some(rest) = line.strip_prefix("pub struct ")
+                && let Some(name) = rest.strip_suffix(" {")
+                && marked
+            {
+                let name = if in_loading {
+                    name.strip_suffix("Spec").unwrap_or(name)
+                } else {
+                    name
+                };
+                out.insert(name.to_string());
+            }
+            if !line.starts_with("#[") {
+                marked = false;
+            }
+            // A struct variant: four spaces, a capitalized name, ` {`.
+            if in_enum
+                && let Some(rest) = line.strip_prefix("    ")
+                && let Some(name) = rest.strip_suffix(" {")
+                && name.starts_with(|c: char| c.is_ascii_uppercase())
+                && name.chars().all(|c| c.is_ascii_alphanumeric())
+            {
+                out.insert(name.to_string());
+            }
         }
     }
     out
@@ -173,7 +206,7 @@ fn every_struct_of_the_format_refuses_an_unknown_field() {
     let missing: Vec<String> = declared_types().difference(&visited).cloned().collect();
     assert!(
         missing.is_empty(),
-        "types of src/scene/types.rs that no scene of the walk holds (add one to `scenes()`): {missing:?}"
+        "types of the scene format that no scene of the walk holds (add one to `scenes()`): {missing:?}"
     );
     // The reader of the source found the types it should (a guard on the guard).
     for t in [
@@ -184,7 +217,13 @@ fn every_struct_of_the_format_refuses_an_unknown_field() {
         "Fast",
         "Auto",
         "StopSpec",
+        "Random",
+        "Brazilian",
+        "Impact",
     ] {
-        assert!(declared_types().contains(t), "{t} not found in types.rs");
+        assert!(
+            declared_types().contains(t),
+            "{t} not found in the format's sources"
+        );
     }
 }

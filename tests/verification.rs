@@ -6,6 +6,7 @@
 mod common;
 
 use perigrain::prelude::*;
+use perigrain::scene::TensionSpec;
 use perigrain::scene::{Body, Derived, ForcePrecision, LatticeKind, Loading, Micromodulus};
 use perigrain::validation::{self, CaseReport, Mode, elastic, scenes};
 
@@ -127,7 +128,7 @@ fn rectangle_has_columns_times_rows_nodes_and_tension_pulls_it() {
     // Both grips hold a tensile force after the start-up wave has reached them.
     let last = rec.samples.last().unwrap();
     assert!(last.force > 0.0 && last.reaction > 0.0, "{last:?}");
-    let Loading::Tension { grip_speed, .. } = s.loading else {
+    let Loading::Tension(TensionSpec { grip_speed, .. }) = s.loading else {
         unreachable!()
     };
     assert!((rec.last_displacement - grip_speed * sim.clock().time).abs() < 1e-12);

@@ -1,15 +1,18 @@
 //! Analyses of a finished (or paused) test: pure functions on the state, plus [`results`], which
 //! gathers what a run reports.
 
+mod energy;
 mod fragments;
 mod stress;
 
+pub use energy::{kinetic_energy, strain_energy};
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
 
-use crate::components::{Defect, Lattice, Particle};
-use crate::resources::{EndReason, FailureStats, Recorder, Status};
-use crate::sim::Sim;
+use bevy_ecs::world::World;
+
+use crate::components::{Bonds, Defect, Lattice, Nodes, Particle};
+use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
 
 /// What one test reports: its figures and the final fields.
 #[derive(Debug, Clone)]
@@ -59,10 +62,13 @@ impl TestResults {
     }
 }
 
-/// Gathers the results of `sim` in its current state.
-pub fn results(sim: &Sim) -> TestResults {
-    let world = &sim.world;
-    let (nodes, bonds) = sim.body();
+/// Gathers the results of the body in `world` in its current state; fragments are the regions
+/// separated by nodes of damage above `damage_threshold`.
+pub fn results(world: &World, damage_threshold: f64) -> TestResults {
+    let mut body_q = world
+        .try_query::<(&Nodes, &Bonds)>()
+        .expect("registered at spawn");
+    let (nodes, bonds) = body_q.iter(world).next().expect("one body");
     let recorder = world.resource::<Recorder>();
     let status = world.resource::<Status>();
     let damage = bonds.damage();
@@ -70,7 +76,7 @@ pub fn results(sim: &Sim) -> TestResults {
         .try_query::<(&Lattice, &Particle)>()
         .expect("registered at spawn");
     let (lattice, particle) = world_q.iter(world).next().expect("one body");
-    let fragments = flood_fill(lattice, &damage, sim.scene().output.damage_threshold);
+    let fragments = flood_fill(lattice, &damage, damage_threshold);
     let (mut total, mut inside) = (0, 0);
     if let Some(mut q) = world.try_query::<&Defect>() {
         for d in q.iter(world) {
@@ -78,7 +84,7 @@ pub fn results(sim: &Sim) -> TestResults {
             inside += usize::from(d.inside);
         }
     }
-    let clock = sim.clock();
+    let clock = *world.resource::<Clock>();
     TestResults {
         node_count: nodes.len(),
         bond_count: bonds.bond_count(),

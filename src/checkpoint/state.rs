@@ -11,14 +11,9 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::components::{Bonds, ContactSlip, Nodes, Plate, PlateForce};
-use crate::loading::energy_ledger::{EnergyLedger, LedgerState};
-use crate::loading::history::LoadingHistory;
-use crate::loading::impact::ImpactWall;
-use crate::loading::plates::SpeedProgram;
-use crate::loading::shear::ShearPlate;
-use crate::loading::tension::GripForce;
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder, Status};
+use crate::saved_state::SavedParts;
 
 /// The state of one body.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -42,8 +37,6 @@ pub struct BodyState {
 struct PlateState {
     plate: Plate,
     force: PlateForce,
-    /// The speed program of a fast approach: whether and when the slow-down began.
-    program: Option<SpeedProgram>,
 }
 
 /// The mutable state of a whole world, bodies and plates in entity order.
@@ -55,96 +48,48 @@ pub struct WorldState {
     status: Status,
     stats: FailureStats,
     recorder: Recorder,
-    /// `[right, left, travel]` of a tension test's [`GripForce`].
-    grip_force: Option<[Real; 3]>,
-    /// What the impact and shear loaders carry from step to step.
-    loaders: LoaderState,
+    /// The parts the loading's plugin registered ([`SavedParts`]): name and encoded state.
+    loading: Vec<(String, Vec<u8>)>,
 }
 
-/// The step-to-step state of the impact and shear loaders, in entity order.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-struct LoaderState {
-    /// Per [`ImpactWall`]: touched, window start, bonds broken before the window, contact in it.
-    walls: Vec<(bool, u64, u64, bool)>,
-    /// Per [`ShearPlate`]: the step shearing started, the bonds broken before it.
-    shear: Vec<(Option<u64>, u64)>,
-    /// The impact's [`EnergyLedger`].
-    ledger: Option<LedgerState>,
-    /// The loading's [`LoadingHistory`] rows.
-    history: Option<Vec<Vec<Real>>>,
+fn capture_parts(world: &mut World) -> Vec<(String, Vec<u8>)> {
+    let parts = world
+        .get_resource::<SavedParts>()
+        .cloned()
+        .unwrap_or_default();
+    parts
+        .0
+        .iter()
+        .map(|p| (p.name.to_string(), (p.save)(world)))
+        .collect()
 }
 
-fn capture_loaders(world: &mut World) -> LoaderState {
-    let mut walls: Vec<_> = world
-        .query::<(Entity, &ImpactWall)>()
-        .iter(world)
-        .map(|(e, w)| {
-            (
-                e,
-                (
-                    w.touched,
-                    w.window_start,
-                    w.broken_at_window_start,
-                    w.contact_in_window,
-                ),
-            )
-        })
-        .collect();
-    walls.sort_by_key(|(e, _)| *e);
-    let mut shear: Vec<_> = world
-        .query::<(Entity, &ShearPlate)>()
-        .iter(world)
-        .map(|(e, p)| (e, (p.shearing_since, p.broken_before_shearing)))
-        .collect();
-    shear.sort_by_key(|(e, _)| *e);
-    LoaderState {
-        walls: walls.into_iter().map(|(_, w)| w).collect(),
-        shear: shear.into_iter().map(|(_, p)| p).collect(),
-        ledger: world.get_resource::<EnergyLedger>().map(EnergyLedger::save),
-        history: world
-            .get_resource::<LoadingHistory>()
-            .map(|h| h.rows.clone()),
-    }
-}
-
-fn restore_loaders(world: &mut World, s: LoaderState) -> Result<(), String> {
-    let walls = world.query::<&ImpactWall>().iter(world).count();
-    let shear = world.query::<&ShearPlate>().iter(world).count();
-    if walls != s.walls.len() || shear != s.shear.len() {
+/// Checks every saved part against the world before writing any, so a mismatch leaves the
+/// world as it was.
+fn restore_parts(world: &mut World, saved: Vec<(String, Vec<u8>)>) -> Result<(), String> {
+    let parts = world
+        .get_resource::<SavedParts>()
+        .cloned()
+        .unwrap_or_default();
+    let names = |v: &mut dyn Iterator<Item = String>| v.collect::<Vec<_>>().join(", ");
+    if parts.0.len() != saved.len()
+        || parts
+            .0
+            .iter()
+            .zip(&saved)
+            .any(|(p, (name, _))| p.name != name)
+    {
         return Err(format!(
-            "{} impact walls and {} shear plates saved, the scene makes {walls} and {shear}",
-            s.walls.len(),
-            s.shear.len(),
+            "the loading's state saved ({}) is not the scene's loading's ({})",
+            names(&mut saved.iter().map(|(n, _)| n.clone())),
+            names(&mut parts.0.iter().map(|p| p.name.to_string())),
         ));
     }
-    if s.ledger.is_some() != world.contains_resource::<EnergyLedger>()
-        || s.history.is_some() != world.contains_resource::<LoadingHistory>()
-    {
-        return Err("the loader's ledger or history does not match the scene's loading".into());
+    for (p, (_, bytes)) in parts.0.iter().zip(&saved) {
+        (p.check)(world, bytes).map_err(|e| format!("{}: {e}", p.name))?;
     }
-    // The only step that can still fail checks before it writes.
-    if let Some(saved) = s.ledger {
-        world.resource_mut::<EnergyLedger>().restore(saved)?;
-    }
-    if let Some(rows) = s.history {
-        world.resource_mut::<LoadingHistory>().rows = rows;
-    }
-    let mut q = world.query::<(Entity, &mut ImpactWall)>();
-    let mut walls: Vec<_> = q.iter_mut(world).collect();
-    walls.sort_by_key(|(e, _)| *e);
-    for ((_, w), saved) in walls.iter_mut().zip(s.walls) {
-        (
-            w.touched,
-            w.window_start,
-            w.broken_at_window_start,
-            w.contact_in_window,
-        ) = saved;
-    }
-    let mut q = world.query::<(Entity, &mut ShearPlate)>();
-    let mut shear: Vec<_> = q.iter_mut(world).collect();
-    shear.sort_by_key(|(e, _)| *e);
-    for ((_, p), saved) in shear.iter_mut().zip(s.shear) {
-        (p.shearing_since, p.broken_before_shearing) = saved;
+    for (p, (_, bytes)) in parts.0.iter().zip(&saved) {
+        (p.restore)(world, bytes);
     }
     Ok(())
 }
@@ -179,15 +124,14 @@ pub fn capture(world: &mut World) -> WorldState {
         .collect();
     bodies.sort_by_key(|(e, _)| *e);
     let mut plates: Vec<(Entity, PlateState)> = world
-        .query::<(Entity, &Plate, &PlateForce, Option<&SpeedProgram>)>()
+        .query::<(Entity, &Plate, &PlateForce)>()
         .iter(world)
-        .map(|(e, p, f, program)| {
+        .map(|(e, p, f)| {
             (
                 e,
                 PlateState {
                     plate: *p,
                     force: *f,
-                    program: program.cloned(),
                 },
             )
         })
@@ -200,10 +144,7 @@ pub fn capture(world: &mut World) -> WorldState {
         status: world.resource::<Status>().clone(),
         stats: *world.resource::<FailureStats>(),
         recorder: world.resource::<Recorder>().clone(),
-        grip_force: world
-            .get_resource::<GripForce>()
-            .map(|g| [g.right, g.left, g.travel]),
-        loaders: capture_loaders(world),
+        loading: capture_parts(world),
     }
 }
 
@@ -267,7 +208,7 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
         }
     }
     drop(bodies);
-    restore_loaders(world, state.loaders)?;
+    restore_parts(world, state.loading)?;
     let mut q = world.query::<(Entity, &mut Nodes, &mut Bonds, Option<&mut ContactSlip>)>();
     let mut bodies: Vec<_> = q.iter_mut(world).collect();
     bodies.sort_by_key(|(e, ..)| *e);
@@ -284,33 +225,16 @@ pub fn restore(world: &mut World, state: WorldState) -> Result<(), String> {
         b.top_stretch = Real::INFINITY;
         b.grid.k = s.grid_k;
     }
-    let mut q = world.query::<(
-        Entity,
-        &mut Plate,
-        &mut PlateForce,
-        Option<&mut SpeedProgram>,
-    )>();
+    let mut q = world.query::<(Entity, &mut Plate, &mut PlateForce)>();
     let mut plates: Vec<_> = q.iter_mut(world).collect();
     plates.sort_by_key(|(e, ..)| *e);
-    for ((_, p, f, program), s) in plates.iter_mut().zip(state.plates) {
+    for ((_, p, f), s) in plates.iter_mut().zip(state.plates) {
         **p = s.plate;
         **f = s.force;
-        if let (Some(program), Some(saved)) = (program, s.program) {
-            **program = saved;
-        }
     }
     world.insert_resource(state.clock);
     world.insert_resource(state.status);
     world.insert_resource(state.stats);
     world.insert_resource(state.recorder);
-    if let (Some([right, left, travel]), Some(mut g)) =
-        (state.grip_force, world.get_resource_mut::<GripForce>())
-    {
-        *g = GripForce {
-            right,
-            left,
-            travel,
-        };
-    }
     Ok(())
 }

@@ -5,9 +5,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Poisson};
 
+use super::{DefectSpec, Defects, Normal};
 use crate::components::{Bonds, Lattice, Nodes};
 use crate::math::Vector;
-use crate::scene::{DefectSpec, Defects, Normal};
 
 /// A defect segment before it is attached to a body: ends (m) and `E_d/E`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -18,6 +18,7 @@ use bevy_ecs::prelude::*;
 use crate::components::{Bonds, ContactLaw, ContactRadii, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, Damping};
+use crate::saved_state::Saved;
 use crate::systems::contact::{plate_contact, tangential_spring_energy};
 use crate::systems::damping::viscous_damping;
 
@@ -81,7 +82,7 @@ impl EnergyLedger {
     ///
     /// # Errors
     /// If the saved arrays do not fit this ledger's body or a plate entity is not valid.
-    pub fn restore(&mut self, s: LedgerState) -> Result<(), String> {
+    pub fn restore_state(&mut self, s: LedgerState) -> Result<(), String> {
         let n = self.prev_pos.len();
         if s.prev_pos.len() != n
             || s.prev_damping.len() != n
@@ -226,4 +227,18 @@ pub fn fracture_energy(bonds: &Bonds, s0: Real) -> Real {
         .sum();
     // Every bond is stored from both ends.
     0.5 * halves
+}
+
+impl Saved for EnergyLedger {
+    type State = LedgerState;
+    fn save(&self) -> LedgerState {
+        EnergyLedger::save(self)
+    }
+    fn check(&self, state: &LedgerState) -> Result<(), String> {
+        // Restoring a copy checks exactly what restoring the ledger would.
+        self.clone().restore_state(state.clone())
+    }
+    fn restore(&mut self, state: LedgerState) {
+        self.restore_state(state).expect("checked");
+    }
 }

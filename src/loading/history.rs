@@ -4,6 +4,7 @@
 use bevy_ecs::prelude::Resource;
 
 use crate::math::Real;
+use crate::saved_state::Saved;
 
 /// One table of samples, one row every `output.record_every` steps.
 #[derive(Resource, Debug, Clone)]
@@ -24,5 +25,26 @@ impl LoadingHistory {
             columns,
             rows: Vec::new(),
         }
+    }
+}
+
+impl Saved for LoadingHistory {
+    type State = Vec<Vec<Real>>;
+    fn save(&self) -> Self::State {
+        self.rows.clone()
+    }
+    fn check(&self, rows: &Self::State) -> Result<(), String> {
+        match rows.iter().find(|r| r.len() != self.columns.len()) {
+            Some(r) => Err(format!(
+                "a row of {} values saved for the {} columns of {}",
+                r.len(),
+                self.columns.len(),
+                self.file
+            )),
+            None => Ok(()),
+        }
+    }
+    fn restore(&mut self, rows: Self::State) {
+        self.rows = rows;
     }
 }

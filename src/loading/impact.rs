@@ -24,14 +24,117 @@
 
 use bevy_ecs::prelude::*;
 
+use serde::{Deserialize, Serialize};
+
 use super::energy_ledger::{EnergyLedger, account_energy, fracture_energy};
 use super::history::LoadingHistory;
+use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
+use crate::analysis::{kinetic_energy, strain_energy};
 use crate::components::{Bonds, ContactLaw, ContactRadii, Material, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
-use crate::sim::{LoadingEnd, LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::saved_state::{components_part, state_part};
+use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, StepSystems};
 use crate::systems::contact::{apply_plate_contact, contact_energy};
-use crate::validation::{kinetic_energy, strain_energy};
+
+/// A particle thrown at a fixed rigid wall. Every node starts with the velocity of one rigid
+/// motion: the centre of mass moves at `speed` towards the wall, at `angle` from the wall's
+/// normal, and the body spins at `spin`. The wall is a plate below the particle touching its
+/// lowest node row with zero overlap, so contact begins at once, with the scene's contact law
+/// (penalty, Coulomb friction, viscosity). The measured force is the wall's normal force. The
+/// test ends when the fragments have separated: once the wall has been touched and then, over a
+/// window of `settle_transits` wave transit times `D/c`, no node has touched it and fewer than
+/// 0.1% of the bonds have broken ([`SETTLED_BREAK_FRACTION`]); `stop.force_below_peak_fraction`
+/// does not apply. Or at the step cap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpactSpec {
+    /// Impact speed of the centre of mass (m/s).
+    pub speed: f64,
+    /// Angle between the velocity and the wall's normal (degrees, in `[0, 90)`; default 0,
+    /// a normal impact); the tangential part of the velocity is along +x.
+    #[serde(default)]
+    pub angle: f64,
+    /// Spin (rad/s, counter-clockwise; default 0).
+    #[serde(default)]
+    pub spin: f64,
+    /// Quiet window (in wave transit times `D/c`) without wall contact and with fracture
+    /// stopped after which the fragments count as separated (default 5: a crack crosses
+    /// the particle in about two transit times at the Rayleigh speed, so five leave the
+    /// last cracks time to run and the rebound time to clear the wall).
+    #[serde(default = "default_settle_transits")]
+    pub settle_transits: f64,
+}
+
+/// An impact's default quiet time before the fragments count as separated (wave transit times).
+fn default_settle_transits() -> f64 {
+    5.0
+}
+
+impl LoadingSpec for ImpactSpec {
+    fn kind(&self) -> &'static str {
+        "impact"
+    }
+
+    fn speed(&self) -> Option<f64> {
+        Some(self.speed)
+    }
+
+    /// An impact's force falls to zero at every rebound whether or not the particle broke, so
+    /// it ends on separation instead.
+    fn ends_on_force_drop(&self) -> bool {
+        false
+    }
+
+    fn validate(&self, facts: &SceneFacts) -> Result<(), Invalid> {
+        let (angle, spin) = (self.angle, self.spin);
+        positive("loading.Impact.speed", self.speed)?;
+        if !(angle.is_finite() && (0.0..90.0).contains(&angle)) {
+            return Err(invalid(
+                "loading.Impact.angle",
+                format!("expected an angle from the wall's normal in [0, 90) degrees, got {angle}"),
+            ));
+        }
+        if !spin.is_finite() {
+            return Err(invalid(
+                "loading.Impact.spin",
+                format!("expected a finite spin, got {spin}"),
+            ));
+        }
+        positive("loading.Impact.settle_transits", self.settle_transits)?;
+        // Without a contact spring the particle would fly through the wall.
+        positive("contact.stiffness", facts.contact_stiffness)
+    }
+
+    fn warnings(&self, f: &Figures, _: Option<f64>) -> Vec<String> {
+        let ratio = f.facts.damping_ratio;
+        if ratio > 0.0 {
+            return vec![format!(
+                "damping is on (ratio {ratio}) in an impact: mass-proportional damping brakes the particle's flight and takes energy from the impact; use `damping: (ratio: 0.0)`"
+            )];
+        }
+        Vec::new()
+    }
+
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        ImpactPlugin.build(sim);
+    }
+
+    fn spawn(&self, world: &mut World, at: &SpawnAt<'_>) {
+        let f = at.figures;
+        spawn_impact(
+            world,
+            at.body,
+            (self.speed, self.angle, self.spin),
+            (self.settle_transits * f.transit_time / f.dt).ceil() as u64,
+            f.spacing,
+        );
+    }
+
+    fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
+        summary(world)
+    }
+}
 
 /// The loader of an impact: on the wall's entity, beside its [`Plate`] and [`PlateForce`].
 #[derive(Component, Debug, Clone)]
@@ -48,6 +151,12 @@ pub struct ImpactWall {
     pub velocity_start: Vector,
     /// Bonds of the body, each counted once.
     pub bond_count: usize,
+}
+
+/// The impact's end-of-test state, beside its [`ImpactWall`]: what [`detect_separation`]
+/// carries from step to step (checkpointed).
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SeparationWindow {
     /// Whether a node has touched the wall yet.
     pub touched: bool,
     /// First step of the current quiet-check window.
@@ -85,7 +194,12 @@ pub const HISTORY_COLUMNS: &[&str] = &[
 pub struct ImpactPlugin;
 
 impl SimPlugin for ImpactPlugin {
-    fn build(&self, sim: &mut Sim) {
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        sim.save_part(components_part::<SeparationWindow>(
+            "impact separation window",
+        ));
+        sim.save_part(state_part::<EnergyLedger>("impact energy ledger"));
+        sim.save_part(state_part::<LoadingHistory>("impact history"));
         sim.add_systems(
             account_energy
                 .in_set(StepSystems::Contact)
@@ -156,11 +270,8 @@ pub fn spawn_impact(
             centre_start: centre,
             velocity_start: v,
             bond_count,
-            touched: false,
-            window_start: 0,
-            broken_at_window_start: 0,
-            contact_in_window: false,
         },
+        SeparationWindow::default(),
         Name::new("wall"),
     ));
     world.insert_resource(ledger);
@@ -281,33 +392,32 @@ pub fn detect_separation(
     clock: Res<Clock>,
     stats: Res<FailureStats>,
     mut status: ResMut<Status>,
-    mut walls: Query<(&mut ImpactWall, &PlateForce)>,
+    mut walls: Query<(&ImpactWall, &mut SeparationWindow, &PlateForce)>,
 ) {
-    for (mut wall, force) in &mut walls {
+    for (wall, mut window, force) in &mut walls {
         if force.contacts > 0 {
-            wall.touched = true;
-            wall.contact_in_window = true;
+            window.touched = true;
+            window.contact_in_window = true;
         }
-        if clock.step < wall.window_start + wall.settle_steps {
+        if clock.step < window.window_start + wall.settle_steps {
             continue;
         }
-        let broke = stats.broken_total - wall.broken_at_window_start;
+        let broke = stats.broken_total - window.broken_at_window_start;
         if status.ended.is_none()
-            && wall.touched
-            && !wall.contact_in_window
+            && window.touched
+            && !window.contact_in_window
             && broke as Real <= SETTLED_BREAK_FRACTION * wall.bond_count as Real
         {
             status.ended = Some(EndReason::Separated);
         }
-        wall.window_start = clock.step;
-        wall.broken_at_window_start = stats.broken_total;
-        wall.contact_in_window = false;
+        window.window_start = clock.step;
+        window.broken_at_window_start = stats.broken_total;
+        window.contact_in_window = false;
     }
 }
 
 /// The impact's figures for `summary.json`: speeds, the energy budget, the restitution.
-pub fn summary(sim: &Sim) -> Vec<(&'static str, Real)> {
-    let world = &sim.world;
+pub fn summary(world: &World) -> Vec<(&'static str, Real)> {
     let Some(mut walls) = world.try_query::<(&ImpactWall, &Plate)>() else {
         return Vec::new();
     };

@@ -2,18 +2,17 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::components::{Measured, Plate, PlateForce};
+use crate::components::Plate;
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder};
-use crate::scene::Approach;
-use crate::sim::{Sim, SimPlugin, StepSystems};
+use crate::schedule::{SimBuilder, SimPlugin, StepSystems};
 
 /// Sets the speed of programmed plates, then moves every plate by its velocity each step. Fills
 /// [`StepSystems::Loading`].
 pub struct PlatesPlugin;
 
 impl SimPlugin for PlatesPlugin {
-    fn build(&self, sim: &mut Sim) {
+    fn build(&self, sim: &mut SimBuilder<'_>) {
         sim.add_systems(
             (program_plate_speed, move_plates)
                 .chain()
@@ -22,7 +21,8 @@ impl SimPlugin for PlatesPlugin {
     }
 }
 
-/// A plate whose speed follows [`Approach::Fast`]: from rest up to `fast`; at the first broken bond
+/// A plate whose speed follows a Brazilian test's fast approach
+/// ([`crate::loading::brazilian::Approach::Fast`]): from rest up to `fast`; at the first broken bond
 /// or once the measured force has reached `slow_at_force`, down to `between`; and down to `slow`
 /// for good once the force has reached `final_at_force` or the bonds broken within the last
 /// `window` reach `intense_breaks` (in any stage). Each change of speed is a half-cosine over
@@ -167,83 +167,6 @@ pub fn move_plates(clock: Res<Clock>, mut plates: Query<&mut Plate>) {
     for mut plate in &mut plates {
         let v = plate.velocity;
         plate.point += v * clock.dt;
-    }
-}
-
-/// How the plates of a Brazilian test move: the scene's `plate_speed` and `approach`, and the
-/// transit time (s) the approach's ramps are counted in.
-#[derive(Debug, Clone, Copy)]
-pub struct PlateSpeed {
-    /// Closing speed of the plates while bonds break (m/s).
-    pub plate_speed: f64,
-    /// How the plates get there.
-    pub approach: Approach,
-    /// `D/c` (s).
-    pub transit_time: f64,
-    /// Estimated splitting load of the defect-free disk (N/m), [`crate::scene::Derived::splitting_load`].
-    pub splitting_load: f64,
-    /// Bonds a crack across the diameter cuts (what [`Approach::Fast`]'s `intense` is a
-    /// fraction of).
-    pub diametral_cut: usize,
-}
-
-/// The plates of a Brazilian test, their surfaces at heights `bottom` and `top` (m): where the
-/// body's contact surface ends, so they start with zero overlap. They close symmetrically, each at
-/// half the closing speed: the disk's centre of mass stays at rest, so the test carries no
-/// rigid-body momentum to stop when the plates slow down, and the global (mass-proportional)
-/// damping does not push back on a translating disk, which with one plate fixed added
-/// `γ·M·v/2` to the measured force (2.7% of the defective reference sample's peak at 1 m/s).
-pub fn spawn_plates_at(world: &mut World, bottom: f64, top: f64, speed: PlateSpeed) {
-    let down = Vector::new(0.0, -1.0);
-    for (point, normal, name, measured) in [
-        (top, down, "top plate", true),
-        (bottom, -down, "bottom plate", false),
-    ] {
-        let mut plate = Plate::new(Vector::new(0.0, point), normal);
-        plate.velocity = normal * 0.5 * speed.plate_speed;
-        let mut e = world.spawn((plate, PlateForce::default(), Name::new(name)));
-        if measured {
-            e.insert(Measured);
-        }
-        if let Some(program) = SpeedProgram::of_approach(&speed, normal, 0.5) {
-            plate.velocity = Vector::ZERO;
-            e.insert((plate, program));
-        }
-    }
-}
-
-impl SpeedProgram {
-    /// The program of `speed`'s approach (`None` for [`Approach::Constant`]) for a plate along
-    /// `direction` that moves at `share` of the closing speeds: one half for each of the two
-    /// Brazilian plates, 1 for the closing itself (the step estimate of `perigrain check`).
-    pub fn of_approach(speed: &PlateSpeed, direction: Vector, share: Real) -> Option<Self> {
-        let Approach::Fast {
-            speed: fast,
-            ramp,
-            slow_at_load,
-            on_first_break,
-            between,
-            final_at_load,
-            intense,
-        } = speed.approach
-        else {
-            return None;
-        };
-        let mut program = SpeedProgram::new(
-            direction,
-            share * fast,
-            share * speed.plate_speed,
-            ramp * speed.transit_time,
-            slow_at_load * speed.splitting_load,
-        );
-        program.on_first_break = on_first_break;
-        if let Some(v) = between {
-            program.between = share * v;
-            program.intense_breaks = (intense * speed.diametral_cut as f64).ceil().max(1.0) as u64;
-            program.window = speed.transit_time;
-            program.final_at_force = final_at_load * speed.splitting_load;
-        }
-        Some(program)
     }
 }
 

@@ -19,15 +19,89 @@
 
 use bevy_ecs::prelude::*;
 
+use serde::{Deserialize, Serialize};
+
 use super::history::LoadingHistory;
-use super::plates::{move_plates, program_plate_speed};
+use super::plates::{PlatesPlugin, move_plates, program_plate_speed};
+use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, positive};
 use crate::components::{Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
-use crate::sim::{LoadingEnd, LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::saved_state::{components_part, state_part};
+use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, StepSystems};
 
 /// Relative normal-force error within which the confinement counts as reached and shearing starts.
 pub const CONFINED: Real = 0.01;
+
+/// Shear between two plates: the bottom plate is fixed; the top plate is held at a constant
+/// normal force by a servo and, once that force is first reached, moves sideways (+x) at
+/// `shear_speed`. The servo sets the top plate's normal speed towards the body to
+/// `servo_speed·(F_set − F)/F_set`, clamped to `±servo_speed`, from the normal force `F` of the
+/// last step: the force error relaxes with the time constant `F_set/(k·servo_speed)`, `k` the
+/// stiffness of the body and contacts between the plates. The measured force is the shear force
+/// on the top plate, its displacement the sideways travel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShearSpec {
+    /// Normal (confining) force on the top plate (N per m of thickness).
+    pub normal_force: f64,
+    /// Sideways speed of the top plate (m/s).
+    pub shear_speed: f64,
+    /// The servo's largest normal speed (m/s, default 1: the Brazilian test's plate speed).
+    #[serde(default = "default_servo_speed")]
+    pub servo_speed: f64,
+}
+
+/// The shear test's default servo speed (m/s).
+fn default_servo_speed() -> f64 {
+    1.0
+}
+
+impl LoadingSpec for ShearSpec {
+    fn kind(&self) -> &'static str {
+        "shear"
+    }
+
+    fn speed(&self) -> Option<f64> {
+        Some(self.shear_speed)
+    }
+
+    /// A shear test applies the fraction itself, to the shear force once shearing has started
+    /// and bonds have broken since (its confinement may break a few at the contacts while the
+    /// shear force is still nil).
+    fn ends_on_force_drop(&self) -> bool {
+        false
+    }
+
+    fn validate(&self, facts: &SceneFacts) -> Result<(), Invalid> {
+        positive("loading.Shear.normal_force", self.normal_force)?;
+        positive("loading.Shear.shear_speed", self.shear_speed)?;
+        positive("loading.Shear.servo_speed", self.servo_speed)?;
+        positive("contact.stiffness", facts.contact_stiffness)
+    }
+
+    fn loading_time(&self, f: &Figures) -> Option<f64> {
+        f.facts.max_travel.map(|travel| travel / self.shear_speed)
+    }
+
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        PlatesPlugin.build(sim);
+        ShearPlugin.build(sim);
+    }
+
+    fn spawn(&self, world: &mut World, at: &SpawnAt<'_>) {
+        spawn_shear(
+            world,
+            at.bounds,
+            (self.normal_force, self.shear_speed, self.servo_speed),
+            at.figures.facts.force_drop,
+        );
+    }
+
+    fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
+        summary(world)
+    }
+}
 
 /// The loader of a shear test, on the top plate's entity.
 #[derive(Component, Debug, Clone)]
@@ -38,12 +112,18 @@ pub struct ShearPlate {
     pub shear_speed: Real,
     /// The servo's largest normal speed (m/s).
     pub servo_speed: Real,
+    /// `stop.force_below_peak_fraction`, applied to the shear force during shearing.
+    pub force_drop: Option<Real>,
+}
+
+/// The shear test's phase, beside its [`ShearPlate`]: what its systems carry from step to step
+/// (checkpointed).
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ShearPhase {
     /// Step at which shearing started (`None` while confining).
     pub shearing_since: Option<u64>,
     /// Bonds broken when shearing started.
     pub broken_before_shearing: u64,
-    /// `stop.force_below_peak_fraction`, applied to the shear force during shearing.
-    pub force_drop: Option<Real>,
 }
 
 /// Marks the fixed bottom plate of a shear test.
@@ -67,7 +147,9 @@ pub const HISTORY_COLUMNS: &[&str] = &[
 pub struct ShearPlugin;
 
 impl SimPlugin for ShearPlugin {
-    fn build(&self, sim: &mut Sim) {
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        sim.save_part(components_part::<ShearPhase>("shear phase"));
+        sim.save_part(state_part::<LoadingHistory>("shear history"));
         sim.add_systems(
             drive_shear
                 .in_set(StepSystems::Loading)
@@ -97,15 +179,15 @@ pub fn servo_speed(plate: &ShearPlate, force: Real) -> Real {
 /// confined.
 pub fn drive_shear(
     clock: Res<Clock>,
-    mut plates: Query<(&mut ShearPlate, &mut Plate, &PlateForce)>,
+    mut plates: Query<(&ShearPlate, &mut ShearPhase, &mut Plate, &PlateForce)>,
 ) {
-    for (mut shear, mut plate, force) in &mut plates {
-        if shear.shearing_since.is_none()
+    for (shear, mut phase, mut plate, force) in &mut plates {
+        if phase.shearing_since.is_none()
             && (force.normal - shear.normal_force).abs() <= CONFINED * shear.normal_force
         {
-            shear.shearing_since = Some(clock.step);
+            phase.shearing_since = Some(clock.step);
         }
-        let sideways = if shear.shearing_since.is_some() {
+        let sideways = if phase.shearing_since.is_some() {
             shear.shear_speed
         } else {
             0.0
@@ -126,10 +208,10 @@ pub fn record_shear(
     clock: Res<Clock>,
     mut recorder: ResMut<Recorder>,
     mut history: Option<ResMut<LoadingHistory>>,
-    tops: Query<(&ShearPlate, &Plate, &PlateForce)>,
+    tops: Query<(&ShearPhase, &Plate, &PlateForce)>,
     bases: Query<&PlateForce, With<ShearBase>>,
 ) {
-    for (shear, plate, force) in &tops {
+    for (phase, plate, force) in &tops {
         // The body pulls the top plate back (−x) while it is dragged along +x; the plate's tangent
         // `n.perp()` is +x for a downward normal.
         let shear_force = -force.tangential * plate.normal.perp().x;
@@ -155,7 +237,7 @@ pub fn record_shear(
             force.normal,
             base_t,
             base_n,
-            Real::from(u8::from(shear.shearing_since.is_some())),
+            Real::from(u8::from(phase.shearing_since.is_some())),
         ]);
     }
 }
@@ -167,14 +249,14 @@ pub fn detect_shear_failure(
     stats: Res<FailureStats>,
     recorder: Res<Recorder>,
     mut status: ResMut<Status>,
-    plates: Query<&ShearPlate>,
+    plates: Query<(&ShearPlate, &ShearPhase)>,
 ) {
-    for shear in &plates {
-        let (Some(frac), Some(_)) = (shear.force_drop, shear.shearing_since) else {
+    for (shear, phase) in &plates {
+        let (Some(frac), Some(_)) = (shear.force_drop, phase.shearing_since) else {
             continue;
         };
         if status.ended.is_none()
-            && stats.broken_total > shear.broken_before_shearing
+            && stats.broken_total > phase.broken_before_shearing
             && clock.step > recorder.peak_step
             && recorder.last_force < frac * recorder.peak_force
         {
@@ -198,10 +280,9 @@ pub fn spawn_shear(
             normal_force,
             shear_speed,
             servo_speed,
-            shearing_since: None,
-            broken_before_shearing: 0,
             force_drop,
         },
+        ShearPhase::default(),
         Name::new("top plate"),
     ));
     world.spawn((
@@ -214,16 +295,15 @@ pub fn spawn_shear(
 }
 
 /// The shear test's figures for `summary.json`.
-pub fn summary(sim: &Sim) -> Vec<(&'static str, Real)> {
-    let world = &sim.world;
-    let Some(mut tops) = world.try_query::<(&ShearPlate, &Plate)>() else {
+pub fn summary(world: &World) -> Vec<(&'static str, Real)> {
+    let Some(mut tops) = world.try_query::<(&ShearPlate, &ShearPhase, &Plate)>() else {
         return Vec::new();
     };
-    let Some((shear, plate)) = tops.iter(world).next() else {
+    let Some((shear, phase, plate)) = tops.iter(world).next() else {
         return Vec::new();
     };
     let recorder = world.resource::<Recorder>();
-    let start = shear.shearing_since.map_or(Real::NAN, |s| s as Real);
+    let start = phase.shearing_since.map_or(Real::NAN, |s| s as Real);
     vec![
         ("normal_force_set", shear.normal_force),
         ("shear_speed", shear.shear_speed),

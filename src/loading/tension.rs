@@ -12,11 +12,93 @@
 //! displacement.
 
 use bevy_ecs::prelude::*;
+use serde::{Deserialize, Serialize};
 
+use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
 use crate::components::Nodes;
 use crate::math::Real;
 use crate::resources::{Clock, Recorder};
-use crate::sim::{LoadingRecord, Sim, SimPlugin, StepSystems};
+use crate::saved_state::resource_part;
+use crate::schedule::{LoadingRecord, SimBuilder, SimPlugin, StepSystems};
+
+/// Uniaxial tension between two grips: the nodes within `grip_length` of each end along x are
+/// held at their reference x plus a prescribed travel, the right grip moving at `+grip_speed`,
+/// the left one at `−grip_speed`; their y is free (frictionless grips, so the part between them
+/// is in uniaxial stress). The measured force is the bond force the right grip holds, the
+/// reaction the left one's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TensionSpec {
+    /// Speed of each grip (m/s).
+    pub grip_speed: f64,
+    /// Length of each grip along x (m), at least one spacing.
+    pub grip_length: f64,
+    /// Travel of each grip (m) at which both stop and hold; `None` (default): they never stop.
+    #[serde(default)]
+    pub hold_at: Option<f64>,
+}
+
+impl LoadingSpec for TensionSpec {
+    fn kind(&self) -> &'static str {
+        "tension"
+    }
+
+    fn speed(&self) -> Option<f64> {
+        Some(self.grip_speed)
+    }
+
+    fn validate(&self, facts: &SceneFacts) -> Result<(), Invalid> {
+        let Some(rect) = facts.rect else {
+            return Err(invalid(
+                "loading.Tension",
+                "a tension test needs a `Rect` body (grips at both ends along x)",
+            ));
+        };
+        let (width, spacing) = (rect.width, rect.spacing);
+        let grip_length = self.grip_length;
+        positive("loading.Tension.grip_speed", self.grip_speed)?;
+        positive("loading.Tension.grip_length", grip_length)?;
+        if grip_length < spacing * (1.0 - 1e-9) || 2.0 * grip_length > 0.5 * width {
+            return Err(invalid(
+                "loading.Tension.grip_length",
+                format!(
+                    "expected at least one spacing ({spacing:e} m) and at most a quarter of the width ({:e} m), got {grip_length:e} m",
+                    0.25 * width
+                ),
+            ));
+        }
+        if let Some(h) = self.hold_at {
+            positive("loading.Tension.hold_at", h)?;
+        }
+        Ok(())
+    }
+
+    /// Each grip moves at `grip_speed`: the strain reaches s0 after s0·L/(2v).
+    fn loading_time(&self, f: &Figures) -> Option<f64> {
+        Some(f.facts.size * f.critical_stretch / (2.0 * self.grip_speed))
+    }
+
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        TensionPlugin.build(sim);
+    }
+
+    fn spawn(&self, world: &mut World, at: &SpawnAt<'_>) {
+        let ref_pos = world
+            .get::<Nodes>(at.body)
+            .expect("the body has nodes")
+            .ref_pos
+            .clone();
+        spawn_tension(
+            world,
+            at.body,
+            &ref_pos,
+            at.figures.spacing,
+            self.grip_speed,
+            self.grip_length,
+            self.hold_at,
+        );
+    }
+}
 
 /// The two grips of a tension test.
 #[derive(Resource, Debug, Clone)]
@@ -48,8 +130,9 @@ impl Grips {
     }
 }
 
-/// What the grips hold, from the last step.
-#[derive(Resource, Debug, Clone, Copy, Default)]
+/// What the grips hold, from the last step (checkpointed: the recorder reads it before the
+/// next step's measure).
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct GripForce {
     /// Bond force the right grip holds, along +x (N per unit thickness; tension positive).
     pub right: Real,
@@ -64,7 +147,8 @@ pub struct GripForce {
 pub struct TensionPlugin;
 
 impl SimPlugin for TensionPlugin {
-    fn build(&self, sim: &mut Sim) {
+    fn build(&self, sim: &mut SimBuilder<'_>) {
+        sim.save_part(resource_part::<GripForce>("tension grip force"));
         let on = resource_exists::<Grips>;
         sim.add_systems(drive_grips.in_set(StepSystems::Loading).run_if(on));
         sim.add_systems(measure_grip_force.in_set(StepSystems::Failure).run_if(on));

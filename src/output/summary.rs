@@ -77,7 +77,7 @@ pub struct Summary {
     pub threads: usize,
     /// The loading's kind (`brazilian`, `tension`, `pulse`, `impact`, `shear`).
     pub loading: String,
-    /// The loading's own figures (`loading::summary`): the energy budget of an impact, the peak
+    /// The loading's own figures (`Sim::loading_results`): the energy budget of an impact, the peak
     /// shear force of a shear test; empty for the others.
     pub loading_results: std::collections::BTreeMap<String, f64>,
 }
@@ -137,7 +137,8 @@ impl Summary {
             },
             threads,
             loading: sim.scene().loading.kind().into(),
-            loading_results: crate::loading::summary(sim)
+            loading_results: sim
+                .loading_results()
                 .into_iter()
                 .map(|(k, v)| (k.to_string(), v))
                 .collect(),

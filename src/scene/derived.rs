@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use super::{EdgeWeights, Fracture, Loading, Micromodulus, Scene, TimeStepSpec};
+use super::{EdgeWeights, Fracture, Micromodulus, Scene, TimeStepSpec};
 use crate::components::{LatticeKind, TRIANGULAR_PITCH};
 
 /// Poisson's ratio of 2D bond-based PD with central forces.
@@ -121,29 +121,15 @@ impl Derived {
         let wave = (e / (rho * (1.0 - POISSON_RATIO * POISSON_RATIO))).sqrt();
         let omega0 = PI * bar / diameter;
         let splitting_load = 0.72 * e * s0 * diameter;
-        let loading_time = match scene.loading {
-            Loading::Brazilian { plate_speed, .. } => {
-                let force = splitting_load;
-                let k = scene.contact.stiffness * e / diameter;
-                let travel = if k > 0.0 {
-                    let a = (1.5 * force * 0.5 * diameter / k)
-                        .cbrt()
-                        .min(0.5 * diameter);
-                    2.0 * s0 * diameter + 2.0 * a * a / diameter
-                } else {
-                    2.0 * s0 * diameter
-                };
-                Some(travel / plate_speed)
-            }
-            // Each grip moves at `grip_speed`: the strain reaches s0 after s0·L/(2v).
-            Loading::Tension { grip_speed, .. } => Some(diameter * s0 / (2.0 * grip_speed)),
-            // An impact has no loading rate to compare with the transit time.
-            Loading::Pulse { .. } | Loading::Impact { .. } => None,
-            Loading::Shear { shear_speed, .. } => scene
-                .stop
-                .max_plate_travel
-                .map(|travel| travel / shear_speed),
+        let figures = crate::loading::Figures {
+            facts: scene.loading_facts(),
+            spacing: dx,
+            dt,
+            transit_time: diameter / wave,
+            critical_stretch: s0,
+            splitting_load,
         };
+        let loading_time = scene.loading.spec().loading_time(&figures);
         Derived {
             spacing: dx,
             horizon: h,

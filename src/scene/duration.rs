@@ -26,8 +26,10 @@
 //! said 47 535 for the default scene.
 
 use super::{Defects, Derived, Loading, Scene};
-use crate::loading::plates::{PlateSpeed, SpeedProgram};
+use crate::loading::brazilian::PlateSpeed;
+use crate::loading::plates::SpeedProgram;
 use crate::math::Vector;
+use crate::scene::BrazilianSpec;
 
 /// Peak force of a defect-free disk over the splitting estimate `0.72·E·s0·D` (0.89 measured
 /// at 256 nodes per diameter, 0.98 at 128).
@@ -65,10 +67,10 @@ pub struct DurationEstimate {
 
 /// The estimate for a Brazilian test; `None` for other loadings or values out of range.
 pub fn estimate(scene: &Scene, d: &Derived) -> Option<DurationEstimate> {
-    let Loading::Brazilian {
+    let Loading::Brazilian(BrazilianSpec {
         plate_speed,
         approach,
-    } = scene.loading
+    }) = scene.loading
     else {
         return None;
     };

@@ -7,6 +7,8 @@ mod error;
 mod footprint;
 mod integer_hint;
 mod load;
+mod loading;
+mod loading_facts;
 mod spawn;
 mod types;
 mod validate;

@@ -3,16 +3,12 @@
 
 use bevy_ecs::prelude::*;
 
-use super::{Body, ContactSurface, Derived, EdgeWeights, Loading, Scene, edge_weight};
+use super::{Body, ContactSurface, Derived, EdgeWeights, Scene, edge_weight};
 use crate::components::{ContactLaw, ContactRadii, Defect, Material, Nodes, Particle};
 use crate::discretize::{
     Segment, apply_defects, build_bonds, disk_lattice, rect_lattice, sample_defects,
 };
-use crate::loading::impact::spawn_impact;
-use crate::loading::plates::{PlateSpeed, spawn_plates_at};
-use crate::loading::pulse::{PlaneWave, pulse_velocity};
-use crate::loading::shear::spawn_shear;
-use crate::loading::tension::spawn_tension;
+use crate::loading::SpawnAt;
 use crate::math::Vector;
 use crate::resources::{Clock, Damping, EndCondition, FailureStats, Recorder, RunSeed, Status};
 
@@ -89,17 +85,6 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
         bonds.grid.rotate(cs);
         lattice.rotation = cs;
     }
-    if let Loading::Pulse {
-        velocity,
-        width,
-        centre,
-        ..
-    } = scene.loading
-    {
-        for (v, x) in nodes.vel.iter_mut().zip(&nodes.ref_pos) {
-            *v = pulse_velocity(*x, velocity, width, centre);
-        }
-    }
     let radii = contact_radii(scene, &nodes.ref_pos, d.spacing);
     // Where the plates start: touching the outermost contact surface with zero overlap.
     let (bottom, top) = nodes.ref_pos.iter().enumerate().fold(
@@ -109,8 +94,6 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             (lo.min(p.y - r), hi.max(p.y + r))
         },
     );
-    let tension_ref =
-        matches!(scene.loading, Loading::Tension { .. }).then(|| nodes.ref_pos.clone());
 
     let material = Material {
         youngs_modulus: scene.material.youngs_modulus,
@@ -153,61 +136,14 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             bonds_crossed: n,
         });
     }
-    match scene.loading {
-        Loading::Brazilian {
-            plate_speed,
-            approach,
-        } => {
-            let speed = PlateSpeed {
-                plate_speed,
-                approach,
-                transit_time: d.transit_time,
-                splitting_load: d.splitting_load,
-                diametral_cut: diametral_cut(scene),
-            };
-            spawn_plates_at(world, bottom, top, speed)
-        }
-        Loading::Tension {
-            grip_speed,
-            grip_length,
-            hold_at,
-        } => spawn_tension(
-            world,
-            body,
-            tension_ref.as_deref().unwrap_or_default(),
-            d.spacing,
-            grip_speed,
-            grip_length,
-            hold_at,
-        ),
-        Loading::Pulse { plane_wave, .. } => {
-            if plane_wave {
-                world.insert_resource(PlaneWave);
-            }
-        }
-        Loading::Impact {
-            speed,
-            angle,
-            spin,
-            settle_transits,
-        } => spawn_impact(
-            world,
-            body,
-            (speed, angle, spin),
-            (settle_transits * d.transit_time / d.dt).ceil() as u64,
-            d.spacing,
-        ),
-        Loading::Shear {
-            normal_force,
-            shear_speed,
-            servo_speed,
-        } => spawn_shear(
-            world,
-            (bottom, top),
-            (normal_force, shear_speed, servo_speed),
-            scene.stop.force_below_peak_fraction,
-        ),
-    }
+    let figures = d.figures(scene);
+    let at = SpawnAt {
+        figures: &figures,
+        body,
+        bounds: (bottom, top),
+        diametral_cut: diametral_cut(scene),
+    };
+    scene.loading.spec().spawn(world, &at);
 
     world.insert_resource(Clock {
         step: 0,

@@ -3,8 +3,7 @@
 use std::path::PathBuf;
 
 use super::{
-    Approach, Body, Defects, Derived, Fracture, Loading, Normal, SCENE_VERSION, Scene, SceneError,
-    TimeStepSpec,
+    Body, Defects, Derived, Fracture, Normal, SCENE_VERSION, Scene, SceneError, TimeStepSpec,
 };
 
 /// The longest scene name (a folder name; most file systems allow 255 bytes).
@@ -251,125 +250,10 @@ impl Scene {
                 }
             }
         }
-        match self.loading {
-            Loading::Brazilian {
-                plate_speed,
-                approach,
-            } => {
-                positive("loading.Brazilian.plate_speed", plate_speed)?;
-                if let Approach::Fast {
-                    speed,
-                    ramp,
-                    slow_at_load,
-                    between,
-                    intense,
-                    final_at_load,
-                    ..
-                } = approach
-                {
-                    positive("loading.Brazilian.approach.Fast.speed", speed)?;
-                    if let Some(v) = between {
-                        positive("loading.Brazilian.approach.Fast.between", v)?;
-                        positive("loading.Brazilian.approach.Fast.intense", intense)?;
-                        positive(
-                            "loading.Brazilian.approach.Fast.final_at_load",
-                            final_at_load,
-                        )?;
-                    }
-                    positive("loading.Brazilian.approach.Fast.ramp", ramp)?;
-                    positive("loading.Brazilian.approach.Fast.slow_at_load", slow_at_load)?;
-                    if speed < plate_speed {
-                        return Err(bad(
-                            "loading.Brazilian.approach.Fast.speed",
-                            format!(
-                                "expected at least the plate speed ({plate_speed} m/s): the approach is the fast part, got {speed} m/s"
-                            ),
-                        ));
-                    }
-                }
-            }
-            Loading::Tension {
-                grip_speed,
-                grip_length,
-                hold_at,
-            } => {
-                let Body::Rect { width, spacing, .. } = self.body else {
-                    return Err(bad(
-                        "loading.Tension",
-                        "a tension test needs a `Rect` body (grips at both ends along x)",
-                    ));
-                };
-                positive("loading.Tension.grip_speed", grip_speed)?;
-                positive("loading.Tension.grip_length", grip_length)?;
-                if grip_length < spacing * (1.0 - 1e-9) || 2.0 * grip_length > 0.5 * width {
-                    return Err(bad(
-                        "loading.Tension.grip_length",
-                        format!(
-                            "expected at least one spacing ({spacing:e} m) and at most a quarter of the width ({:e} m), got {grip_length:e} m",
-                            0.25 * width
-                        ),
-                    ));
-                }
-                if let Some(h) = hold_at {
-                    positive("loading.Tension.hold_at", h)?;
-                }
-            }
-            Loading::Pulse {
-                velocity,
-                width,
-                centre,
-                ..
-            } => {
-                if !velocity.is_finite() {
-                    return Err(bad(
-                        "loading.Pulse.velocity",
-                        format!("expected a finite speed, got {velocity}"),
-                    ));
-                }
-                positive("loading.Pulse.width", width)?;
-                if !centre.is_finite() {
-                    return Err(bad(
-                        "loading.Pulse.centre",
-                        format!("expected a finite position, got {centre}"),
-                    ));
-                }
-            }
-            Loading::Impact {
-                speed,
-                angle,
-                spin,
-                settle_transits,
-            } => {
-                positive("loading.Impact.speed", speed)?;
-                if !(angle.is_finite() && (0.0..90.0).contains(&angle)) {
-                    return Err(bad(
-                        "loading.Impact.angle",
-                        format!(
-                            "expected an angle from the wall's normal in [0, 90) degrees, got {angle}"
-                        ),
-                    ));
-                }
-                if !spin.is_finite() {
-                    return Err(bad(
-                        "loading.Impact.spin",
-                        format!("expected a finite spin, got {spin}"),
-                    ));
-                }
-                positive("loading.Impact.settle_transits", settle_transits)?;
-                // Without a contact spring the particle would fly through the wall.
-                positive("contact.stiffness", self.contact.stiffness)?;
-            }
-            Loading::Shear {
-                normal_force,
-                shear_speed,
-                servo_speed,
-            } => {
-                positive("loading.Shear.normal_force", normal_force)?;
-                positive("loading.Shear.shear_speed", shear_speed)?;
-                positive("loading.Shear.servo_speed", servo_speed)?;
-                positive("contact.stiffness", self.contact.stiffness)?;
-            }
-        }
+        self.loading
+            .spec()
+            .validate(&self.loading_facts())
+            .map_err(|e| bad(&e.field, e.message))?;
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;
         non_negative("contact.viscosity", self.contact.viscosity)?;

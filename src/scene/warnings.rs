@@ -1,16 +1,10 @@
 //! Warnings: scenes that are valid but unlikely to measure what their user wants. Printed by
 //! `perigrain check` and, before stepping, by `perigrain run`; never an error.
 
-use super::{Approach, Body, Defects, Derived, Loading, Scene};
+use super::{Body, Defects, Derived, Scene};
 
 /// Loading time under which a test cannot be quasi-static, in wave transit times `D/c`.
 const MIN_LOADING_TRANSITS: f64 = 10.0;
-
-/// Largest share of the estimated plate travel to the peak that the fast approach's slow-down
-/// may cover: beyond it the disk fails while the plates are still fast (measured: an 8 m/s
-/// approach at 48 nodes per diameter, whose slow-down covers about the whole travel, peaks 6%
-/// high; README § Fewer steps).
-const MAX_SLOW_DOWN_SHARE: f64 = 0.25;
 
 /// Largest particle diameter (m) that is not taken for a unit mix-up: the engine's particles
 /// are grains and pebbles (the reference disk is 10 mm); a diameter above a metre is far more
@@ -27,38 +21,21 @@ pub fn warnings(scene: &Scene, d: &Derived) -> Vec<String> {
             "the disk's diameter is {diameter} m, above {MAX_PLAUSIBLE_DIAMETER} m: scene units are SI (metres); a diameter in mm or cm would be written as 0.01, not 10"
         ));
     }
-    if let Loading::Impact { .. } = scene.loading
-        && scene.damping.ratio > 0.0
-    {
-        out.push(format!(
-            "damping is on (ratio {}) in an impact: mass-proportional damping brakes the particle's flight and takes energy from the impact; use `damping: (ratio: 0.0)`",
-            scene.damping.ratio
-        ));
-    }
     out.extend(defect_warnings(scene, d));
-    let Some(t) = d.loading_time else {
-        return out;
-    };
-    if t / d.transit_time < MIN_LOADING_TRANSITS {
+    if let Some(t) = d.loading_time
+        && t / d.transit_time < MIN_LOADING_TRANSITS
+    {
         out.push(format!(
             "the loading time ({:.1} wave transit times at the final speed) is under {MIN_LOADING_TRANSITS}; the test is unlikely to be quasi-static: lower the speed",
             t / d.transit_time
         ));
     }
-    if let Loading::Brazilian {
-        plate_speed,
-        approach: Approach::Fast { speed, ramp, .. },
-    } = scene.loading
-    {
-        let travel = plate_speed * t;
-        let slow_down = 0.5 * (speed + plate_speed) * ramp * d.transit_time;
-        if slow_down > MAX_SLOW_DOWN_SHARE * travel {
-            out.push(format!(
-                "the fast approach's slow-down (from {speed} to {plate_speed} m/s over {ramp} transit times) closes the plates by {:.0}% of the estimated travel to the peak; the disk may fail before the plates are slow: lower approach.Fast.speed",
-                100.0 * slow_down / travel
-            ));
-        }
-    }
+    out.extend(
+        scene
+            .loading
+            .spec()
+            .warnings(&d.figures(scene), d.loading_time),
+    );
     out
 }
 
@@ -201,7 +178,8 @@ mod tests {
             "{w:?}"
         );
         assert!(
-            w[0].contains("damping is on (ratio 0.02) in an impact"),
+            w.iter()
+                .any(|m| m.contains("damping is on (ratio 0.02) in an impact")),
             "{w:?}"
         );
     }

@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use super::report::Merged;
+use super::merge::Merged;
 use super::table::TestRow;
 
 /// Broken tests at one value of the first axis.

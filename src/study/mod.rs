@@ -16,6 +16,7 @@
 pub mod breakage;
 pub mod damage;
 pub mod figures;
+mod merge;
 pub mod report;
 pub mod runner;
 pub mod spec;

@@ -1,6 +1,7 @@
 //! The study format (RON, every struct rejects unknown fields) and its expansion into a plan: the
 //! points of the sweep, the defect-free reference tests and the list of sample tests.
 
+use crate::scene::{BrazilianSpec, ImpactSpec};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -259,12 +260,12 @@ impl AxisValue {
                 _ => return Err("needs a base scene with a `Disk` body".into()),
             },
             AxisValue::PlateSpeed(v) => match &mut scene.loading {
-                Loading::Brazilian { plate_speed, .. } => *plate_speed = v,
+                Loading::Brazilian(BrazilianSpec { plate_speed, .. }) => *plate_speed = v,
                 _ => return Err("needs a base scene with a `Brazilian` loading".into()),
             },
             AxisValue::DampingRatio(r) => scene.damping.ratio = r,
             AxisValue::ImpactSpeed(v) => match &mut scene.loading {
-                Loading::Impact { speed, .. } => *speed = v,
+                Loading::Impact(ImpactSpec { speed, .. }) => *speed = v,
                 _ => return Err("needs a base scene with an `Impact` loading".into()),
             },
             AxisValue::GridRotation(x) => match &mut scene.body {

@@ -12,6 +12,7 @@ use crate::analysis::virial_stress;
 use crate::math::Real;
 use crate::resources::FailureStats;
 use crate::scene::{Body, Derived, Loading, Micromodulus, Scene};
+use crate::scene::{BrazilianSpec, TensionSpec};
 use crate::sim::Sim;
 
 use super::measure::line_fit;
@@ -138,10 +139,10 @@ pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
         grid_rotation: degrees,
     };
     d.defects = crate::scene::Defects::None;
-    d.loading = Loading::Brazilian {
+    d.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.1,
         approach: crate::scene::Approach::Constant,
-    };
+    });
     let sim = Sim::from_scene(&d).expect("a valid disk");
     let h = sim.derived().horizon;
     let r_in = 32.0 * spacing - 2.0 * h;
@@ -206,7 +207,7 @@ pub fn tension_scene(mode: Mode) -> Scene {
             *width = 81.0 * *spacing;
             *height = 21.0 * *spacing;
         }
-        if let Loading::Tension { hold_at, .. } = &mut s.loading {
+        if let Loading::Tension(TensionSpec { hold_at, .. }) = &mut s.loading {
             *hold_at = hold_at.map(|h| 0.5 * h);
         }
         s.stop.max_steps = s.stop.max_steps * 3 / 5;

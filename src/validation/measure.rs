@@ -1,37 +1,9 @@
 //! Measurements on a state, shared by the cases.
 
-use crate::components::{Bonds, Measured, Nodes, Plate, PlateForce};
+pub use crate::analysis::{kinetic_energy, strain_energy};
+use crate::components::{Measured, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::sim::Sim;
-
-/// Elastic energy of the intact bonds, `Σ ½·k·s²·|ξ|` over bonds counted once (J per unit
-/// thickness): the potential whose gradient is the PMB bond force `k·s` along the bond.
-pub fn strain_energy(nodes: &Nodes, bonds: &Bonds) -> Real {
-    let mut e = 0.0;
-    for i in 0..nodes.len() {
-        for b in bonds.row(i) {
-            if !bonds.intact[b] {
-                continue;
-            }
-            let j = bonds.neighbor[b] as usize;
-            let l0 = bonds.rest_len[b];
-            let s = (nodes.pos[j] - nodes.pos[i]).length() / l0 - 1.0;
-            e += 0.5 * bonds.stiffness[b] * s * s * l0;
-        }
-    }
-    // Every bond is stored from both ends.
-    0.5 * e
-}
-
-/// Kinetic energy `Σ ½·m·v²` (J per unit thickness).
-pub fn kinetic_energy(nodes: &Nodes) -> Real {
-    nodes
-        .vel
-        .iter()
-        .zip(&nodes.mass)
-        .map(|(v, m)| 0.5 * m * v.length_squared())
-        .sum()
-}
 
 /// Least-squares line `y = a + b·x` through `points`; returns `(a, b)`.
 pub fn line_fit(points: &[(Real, Real)]) -> (Real, Real) {

@@ -4,6 +4,7 @@
 //! defective sample (`brazilian_defects.ron`) and under the defect-free disk. Runs are shared
 //! between the cases through [`Runs`] (the same scene runs once).
 
+use crate::scene::BrazilianSpec;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -202,18 +203,18 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
         "Quasi-static loading: peak force vs plate speed and damping",
         &["scenes/verification/brazilian_intact.ron"],
     );
-    let Loading::Brazilian {
+    let Loading::Brazilian(BrazilianSpec {
         plate_speed,
         approach,
-    } = base.loading
+    }) = base.loading
     else {
         panic!("a Brazilian scene")
     };
     let mut slow = base.clone();
-    slow.loading = Loading::Brazilian {
+    slow.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.5 * plate_speed,
         approach,
-    };
+    });
     let mut damped = base.clone();
     damped.damping.ratio *= 2.0;
     let a = runs.get(base);

@@ -9,6 +9,7 @@
 //! wave, `sqrt(E/ρ)`.
 
 use crate::math::Real;
+use crate::scene::PulseSpec;
 use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
@@ -30,7 +31,9 @@ fn quick(mut s: Scene) -> Scene {
         let n = (*width / *spacing).round();
         *width = ((n - 1.0) / 2.0).round() * *spacing + *spacing;
     }
-    if let (Loading::Pulse { centre, .. }, Body::Rect { width, .. }) = (&mut s.loading, &s.body) {
+    if let (Loading::Pulse(PulseSpec { centre, .. }), Body::Rect { width, .. }) =
+        (&mut s.loading, &s.body)
+    {
         *centre = -0.25 * *width;
     }
     s
@@ -47,7 +50,7 @@ pub fn wave_scenes(mode: Mode) -> (Scene, Scene) {
 
 /// Runs `s` (a `Pulse` scene on a rectangle) and tracks the right-going peak.
 pub fn track_pulse(s: &Scene) -> Track {
-    let Loading::Pulse { width, centre, .. } = s.loading else {
+    let Loading::Pulse(PulseSpec { width, centre, .. }) = s.loading else {
         panic!("a wave scene has a Pulse loading")
     };
     let mut sim = Sim::from_scene(s).expect("a valid wave scene");
@@ -171,7 +174,7 @@ pub fn wave_speed_case(plane: &Scene, strip: &Scene) -> CaseReport {
     let describe = |s: &Scene| {
         let (nx, ny) = s.body.rect_cells().unwrap_or((0, 0));
         let w = match s.loading {
-            Loading::Pulse { width, .. } => width / s.body.spacing(),
+            Loading::Pulse(PulseSpec { width, .. }) => width / s.body.spacing(),
             _ => 0.0,
         };
         format!("{nx} × {ny} nodes, pulse half-width {w} dx")

@@ -1,0 +1,96 @@
+//! The step schedule's vocabulary: its label, its sets in run order, and the plugin interface
+//! through which the engine and the loadings add systems. Kept apart from `sim` (which builds a
+//! world from a scene) so that loadings can name the sets without depending on the scene or
+//! the simulation that contain them.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::ScheduleLabel;
+use bevy_ecs::system::ScheduleSystem;
+
+use crate::saved_state::{SavedPart, SavedParts};
+
+/// Label of the schedule that advances the world by one time step.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Step;
+
+/// Phases of one velocity-Verlet step, in run order. Every system of the engine and of the
+/// loading plugins sits in one of them.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StepSystems {
+    /// First half-kick and drift ([`integrate::kick_and_drift`]).
+    KickDrift,
+    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates,
+    /// [`crate::loading::tension::TensionPlugin`] the grips, [`crate::loading::pulse::PulsePlugin`]
+    /// holds a plane wave, [`crate::loading::shear::ShearPlugin`] servoes and shears its top plate.
+    Loading,
+    /// Bond forces ([`forces::accumulate_bond_forces`]); overwrites the force arrays.
+    Forces,
+    /// Bond failure ([`failure::break_overstretched_bonds`]); the grips' force
+    /// ([`crate::loading::tension::TensionPlugin`]).
+    Failure,
+    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]); the contact
+    /// and damping work of an impact ([`crate::loading::impact::ImpactPlugin`]).
+    Contact,
+    /// Global viscous damping ([`damping::apply_damping`]).
+    Damping,
+    /// Second half-kick and the clock ([`integrate::kick`], [`integrate::advance_clock`]).
+    Kick,
+    /// Loading history ([`record::record_plate_force`]), overwritten by the loadings that measure
+    /// something else (tension, impact, shear plugins).
+    Record,
+    /// End-of-test and blow-up detection ([`end_of_test`]); an impact's separation
+    /// ([`crate::loading::impact::ImpactPlugin`]).
+    EndOfTest,
+}
+
+/// The recorders of the loadings that measure something other than the plates' normal force
+/// (grips, a wall, a shear force): in [`StepSystems::Record`], after `record_plate_force`, whose
+/// values of the step they overwrite. One loading is active per run (each recorder queries its
+/// own loader), so they may run in any order among themselves: add a recorder with
+/// `.in_set(LoadingRecord).ambiguous_with(LoadingRecord)`.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LoadingRecord;
+
+/// The end conditions of the loadings that have their own (an impact's separation, a shear
+/// test's force drop): in [`StepSystems::EndOfTest`], after the generic checks, which win on the
+/// same step. One loading is active per run, so add a check with
+/// `.in_set(LoadingEnd).ambiguous_with(LoadingEnd)`.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LoadingEnd;
+
+/// A piece of engine behaviour that adds its systems (and resources) to a simulation being
+/// built: the idea of bevy_app's `Plugin`, without the app.
+pub trait SimPlugin {
+    /// Adds the plugin's systems to `sim`.
+    fn build(&self, sim: &mut SimBuilder<'_>);
+}
+
+/// What a [`SimPlugin`] builds into: the world (for resources it registers) and the step
+/// schedule.
+pub struct SimBuilder<'a> {
+    /// The world being built.
+    pub world: &'a mut World,
+    /// The step schedule.
+    pub schedule: &'a mut Schedule,
+}
+
+impl SimBuilder<'_> {
+    /// Adds systems to the step schedule.
+    pub fn add_systems<M>(
+        &mut self,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
+        self.schedule.add_systems(systems);
+        self
+    }
+
+    /// Registers state that the plugin's systems carry from one step to the next, for
+    /// checkpoints (the constructors are in [`crate::saved_state`]).
+    pub fn save_part(&mut self, part: SavedPart) -> &mut Self {
+        self.world
+            .get_resource_or_insert_with(SavedParts::default)
+            .0
+            .push(part);
+        self
+    }
+}
