@@ -113,9 +113,9 @@ pub struct ForceSample {
     pub tangential_abs: Real,
 }
 
-/// The force–displacement history and its peak. `record_plate_force` fills it from the
-/// [`Measured`](crate::components::Measured) plate; a loading that measures something else
-/// (grips, a wall, a shear force) overwrites the step's values with [`Recorder::set_last`].
+/// The force–displacement history and its peak, written by the active loading's recorder alone
+/// ([`Recorder::record`]): the Brazilian test's measured plate, the grips, the impact wall, the
+/// shear force.
 #[derive(Resource, Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Recorder {
     /// Record every this many steps.
@@ -135,20 +135,32 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Makes `(displacement, force, reaction)` the measured values of step `step`: the last
-    /// values, the peak if `force` passes it, and the sample of this step if one was taken.
-    pub fn set_last(&mut self, step: u64, displacement: Real, force: Real, reaction: Real) {
-        self.last_force = force;
-        self.last_displacement = displacement;
-        if force > self.peak_force {
-            self.peak_force = force;
-            self.peak_displacement = displacement;
-            self.peak_step = step;
+    /// Records the measured values of the step `clock` ends: the last values, the peak if
+    /// `force` passes it, and a sample every `every` steps. The one writer is the active
+    /// loading's recorder, in `LoadingRecord`.
+    pub fn record(&mut self, clock: &Clock, displacement: Real, force: Real, reaction: Real) {
+        self.record_sample(ForceSample {
+            step: clock.step,
+            time: clock.time,
+            displacement,
+            force,
+            reaction,
+            tangential: 0.0,
+            tangential_abs: 0.0,
+        });
+    }
+
+    /// [`Self::record`], with the tangential forces of a measured plate.
+    pub fn record_sample(&mut self, sample: ForceSample) {
+        self.last_force = sample.force;
+        self.last_displacement = sample.displacement;
+        if sample.force > self.peak_force {
+            self.peak_force = sample.force;
+            self.peak_displacement = sample.displacement;
+            self.peak_step = sample.step;
         }
-        if let Some(s) = self.samples.last_mut().filter(|s| s.step == step) {
-            s.force = force;
-            s.reaction = reaction;
-            s.displacement = displacement;
+        if sample.step.is_multiple_of(self.every) {
+            self.samples.push(sample);
         }
     }
 }

@@ -14,47 +14,40 @@ use crate::saved_state::{SavedPart, SavedParts};
 pub struct Step;
 
 /// Phases of one velocity-Verlet step, in run order. Every system of the engine and of the
-/// loading plugins sits in one of them.
+/// scene's loading sits in one of them; the loadings' systems are in `src/loading/<name>.rs`.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum StepSystems {
-    /// First half-kick and drift ([`integrate::kick_and_drift`]).
+    /// First half-kick and drift (`systems::integrate::kick_and_drift`).
     KickDrift,
-    /// Prescribed motion of loaders: [`crate::loading::plates::PlatesPlugin`] moves the plates,
-    /// [`crate::loading::tension::TensionPlugin`] the grips, [`crate::loading::pulse::PulsePlugin`]
-    /// holds a plane wave, [`crate::loading::shear::ShearPlugin`] servoes and shears its top plate.
+    /// Prescribed motion of the loaders: plates, grips, a held plane wave, a servoed plate, a
+    /// projectile.
     Loading,
-    /// Bond forces ([`forces::accumulate_bond_forces`]); overwrites the force arrays.
+    /// Bond forces (`systems::forces::accumulate_bond_forces`); overwrites the force arrays.
     Forces,
-    /// Bond failure ([`failure::break_overstretched_bonds`]); the grips' force
-    /// ([`crate::loading::tension::TensionPlugin`]).
+    /// Bond failure (`systems::failure::break_overstretched_bonds`); then what a loading measures
+    /// of the bond forces alone (the grips' force).
     Failure,
-    /// Contact with rigid plates, with friction ([`contact::apply_plate_contact`]); the contact
-    /// and damping work of an impact ([`crate::loading::impact::ImpactPlugin`]).
+    /// Contact with rigid plates, with friction (`systems::contact::apply_plate_contact`); the
+    /// contact and damping work of an impact.
     Contact,
-    /// Global viscous damping ([`damping::apply_damping`]).
+    /// Global viscous damping (`systems::damping::apply_damping`).
     Damping,
-    /// Second half-kick and the clock ([`integrate::kick`], [`integrate::advance_clock`]).
+    /// Second half-kick and the clock (`systems::integrate::{kick, advance_clock}`).
     Kick,
-    /// Loading history ([`record::record_plate_force`]), overwritten by the loadings that measure
-    /// something else (tension, impact, shear plugins).
+    /// The loading history: [`LoadingRecord`].
     Record,
-    /// End-of-test and blow-up detection ([`end_of_test`]); an impact's separation
-    /// ([`crate::loading::impact::ImpactPlugin`]).
+    /// End-of-test and blow-up detection (`systems::end_of_test`), then [`LoadingEnd`].
     EndOfTest,
 }
 
-/// The recorders of the loadings that measure something other than the plates' normal force
-/// (grips, a wall, a shear force): in [`StepSystems::Record`], after `record_plate_force`, whose
-/// values of the step they overwrite. One loading is active per run (each recorder queries its
-/// own loader), so they may run in any order among themselves: add a recorder with
-/// `.in_set(LoadingRecord).ambiguous_with(LoadingRecord)`.
+/// The active loading's recorder, in [`StepSystems::Record`]: the one system that writes the
+/// recorded displacement, force and reaction (`Recorder::record`), and the loading's own history.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct LoadingRecord;
 
 /// The end conditions of the loadings that have their own (an impact's separation, a shear
 /// test's force drop): in [`StepSystems::EndOfTest`], after the generic checks, which win on the
-/// same step. One loading is active per run, so add a check with
-/// `.in_set(LoadingEnd).ambiguous_with(LoadingEnd)`.
+/// same step.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct LoadingEnd;
 

@@ -9,7 +9,7 @@ use crate::components::{Bonds, Nodes};
 use crate::resources::{Clock, EndReason, Status};
 use crate::scene::{Derived, Scene, SceneError};
 pub use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems};
-use crate::systems::{contact, damping, end_of_test, failure, forces, integrate, record};
+use crate::systems::{contact, damping, end_of_test, failure, forces, integrate};
 
 /// Why a simulation could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -45,11 +45,7 @@ pub fn step_schedule() -> Schedule {
             )
                 .chain(),
         )
-        .configure_sets(
-            LoadingRecord
-                .in_set(Record)
-                .after(record::record_plate_force),
-        )
+        .configure_sets(LoadingRecord.in_set(Record))
         .configure_sets(
             LoadingEnd
                 .in_set(EndOfTest)
@@ -74,7 +70,6 @@ impl SimPlugin for CorePlugin {
                 .chain()
                 .in_set(Kick),
         );
-        sim.add_systems(record::record_plate_force.in_set(Record));
         sim.add_systems(
             (end_of_test::detect_blow_up, end_of_test::detect_end_of_test)
                 .chain()

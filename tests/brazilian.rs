@@ -151,10 +151,13 @@ fn a_small_defective_disk_breaks_into_fragments() {
     assert!(r.damage.iter().all(|d| (0.0..=1.0).contains(d)));
     assert!(r.damage.iter().any(|&d| d > 0.3));
     let d = scene.body.size();
-    assert!(
-        (r.tensile_strength - 2.0 * r.peak_force / (std::f64::consts::PI * d)).abs()
-            <= 1e-12 * r.tensile_strength
-    );
+    let sigma_t = sim
+        .loading_results()
+        .into_iter()
+        .find(|(k, _)| *k == "tensile_strength")
+        .expect("a Brazilian test reports its tensile strength")
+        .1;
+    assert!((sigma_t - 2.0 * r.peak_force / (std::f64::consts::PI * d)).abs() <= 1e-12 * sigma_t);
     assert!(r.defects_in_disk > 0 && r.defects_in_disk <= r.defects_total);
 }
 

@@ -35,7 +35,6 @@ fn run_writes_every_output() {
         "dt",
         "steps",
         "peak_force",
-        "tensile_strength",
         "fragment_count",
         "mean_fragment_area_ratio",
         "end_reason",
@@ -45,6 +44,7 @@ fn run_writes_every_output() {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["status"], "ok");
+    assert!(summary["loading_results"]["tensile_strength"].is_number());
     let nodes = summary["node_count"].as_u64().unwrap() as usize;
 
     let force = std::fs::read_to_string(out.join("force.csv")).unwrap();

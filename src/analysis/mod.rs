@@ -31,14 +31,10 @@ pub struct TestResults {
     pub peak_displacement: f64,
     /// Step of the peak.
     pub peak_step: u64,
-    /// Tensile strength `σ_t = 2F/(πD)` (Pa, unit thickness).
-    pub tensile_strength: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step and place (m) of the first bond failure.
     pub first_break: Option<(u64, [f64; 2])>,
-    /// Step and place (m) of the first bond failure within half a radius of the centre.
-    pub first_central_break: Option<(u64, [f64; 2])>,
     /// Defects drawn (in the circumscribing square, for random populations).
     pub defects_total: usize,
     /// Defects with some part inside the particle.
@@ -93,10 +89,8 @@ pub fn results(world: &World, damage_threshold: f64) -> TestResults {
         peak_force: recorder.peak_force,
         peak_displacement: recorder.peak_displacement,
         peak_step: recorder.peak_step,
-        tensile_strength: 2.0 * recorder.peak_force / (std::f64::consts::PI * particle.diameter),
         broken_bonds: world.resource::<FailureStats>().broken_total,
         first_break: world.resource::<FailureStats>().first_break,
-        first_central_break: world.resource::<FailureStats>().first_central_break,
         defects_total: total,
         defects_in_disk: inside,
         fragments,

@@ -264,10 +264,6 @@ fn print_results(
     println!("end reason        {}", reason.as_str());
     println!("steps             {}", r.steps);
     println!("peak force        {:.6e} N/m", r.peak_force);
-    println!(
-        "tensile strength  {:.6e} Pa (2F/(pi D))",
-        r.tensile_strength
-    );
     println!("E s0              {:.6e} Pa", summary.e_s0);
     println!(
         "fragments         {} (T = {}), mean area ratio {:.4}",
@@ -283,12 +279,6 @@ fn print_results(
         println!(
             "first break       step {step}, at (x/R, y/R) = ({:.2}, {:.2})",
             at[0], at[1]
-        );
-    }
-    if let Some(step) = summary.first_central_break_step {
-        println!(
-            "first break r<R/2 step {step} (peak at step {})",
-            r.peak_step
         );
     }
     println!("wall time         {:.2} s", wall);
@@ -310,8 +300,12 @@ pub fn write_outputs(
         .write(&out.join("summary.json"))
         .with_context(|| ctx("summary.json"))?;
     let rec = sim.world.resource::<Recorder>();
-    output::write_force_csv(&out.join("force.csv"), &rec.samples)
-        .with_context(|| ctx("force.csv"))?;
+    output::write_force_csv(
+        &out.join("force.csv"),
+        sim.scene().loading.spec().force_columns(),
+        &rec.samples,
+    )
+    .with_context(|| ctx("force.csv"))?;
     if let Some(h) = sim.world.get_resource::<LoadingHistory>() {
         output::write_history_csv(&out.join(h.file), h).with_context(|| ctx(h.file))?;
     }

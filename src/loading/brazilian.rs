@@ -6,10 +6,11 @@ use serde::{Deserialize, Serialize};
 
 use super::plates::{PlatesPlugin, SpeedProgram};
 use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
-use crate::components::{Measured, Plate, PlateForce};
+use crate::components::{Measured, Particle, Plate, PlateForce};
 use crate::math::{Real, Vector};
+use crate::resources::{Clock, FailureStats, ForceSample, Recorder};
 use crate::saved_state::components_part;
-use crate::schedule::{SimBuilder, SimPlugin};
+use crate::schedule::{LoadingRecord, SimBuilder, SimPlugin};
 
 /// Largest share of the estimated plate travel to the peak that the fast approach's slow-down
 /// may cover: beyond it the disk fails while the plates are still fast (measured: an 8 m/s
@@ -30,6 +31,12 @@ pub struct BrazilianSpec {
     pub approach: Approach,
 }
 
+/// The Brazilian tensile strength `σ_t = 2F/(πD)` of a disk of diameter `diameter` split by the
+/// force `force` (Pa for N per m of thickness).
+pub fn tensile_strength(force: Real, diameter: Real) -> Real {
+    2.0 * force / (std::f64::consts::PI * diameter)
+}
+
 impl LoadingSpec for BrazilianSpec {
     fn kind(&self) -> &'static str {
         "brazilian"
@@ -37,6 +44,10 @@ impl LoadingSpec for BrazilianSpec {
 
     fn speed(&self) -> Option<f64> {
         Some(self.plate_speed)
+    }
+
+    fn force_columns(&self) -> &'static [&'static str] {
+        &super::FORCE_COLUMNS
     }
 
     fn validate(&self, _: &SceneFacts) -> Result<(), Invalid> {
@@ -113,6 +124,31 @@ impl LoadingSpec for BrazilianSpec {
     fn build(&self, sim: &mut SimBuilder<'_>) {
         PlatesPlugin.build(sim);
         sim.save_part(components_part::<SpeedProgram>("brazilian speed programs"));
+        sim.add_systems(record_plates.in_set(LoadingRecord));
+    }
+
+    /// The tensile strength of the peak force, and the step of the first bond broken within
+    /// half a radius of the centre (compare with the peak step: a splitting crack starts there
+    /// before the peak; NaN if none broke there).
+    fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
+        let Some(mut q) = world.try_query::<&Particle>() else {
+            return Vec::new();
+        };
+        let Some(particle) = q.iter(world).next() else {
+            return Vec::new();
+        };
+        let peak = world.resource::<Recorder>().peak_force;
+        let central = world.resource::<FailureStats>().first_central_break;
+        vec![
+            (
+                "tensile_strength",
+                tensile_strength(peak, particle.diameter),
+            ),
+            (
+                "first_central_break_step",
+                central.map_or(Real::NAN, |(step, _)| step as Real),
+            ),
+        ]
     }
 
     fn spawn(&self, world: &mut World, at: &SpawnAt<'_>) {
@@ -294,4 +330,34 @@ impl SpeedProgram {
         }
         Some(program)
     }
+}
+
+/// Records the measured plate's normal force, the other plates' as the reaction, and the plates'
+/// closing (the sum of every plate's travel along its normal) every step, so the peak is exact.
+pub fn record_plates(
+    clock: Res<Clock>,
+    mut recorder: ResMut<Recorder>,
+    plates: Query<(&Plate, &PlateForce, Has<Measured>)>,
+) {
+    let (mut force, mut reaction, mut travel) = (0.0, 0.0, 0.0);
+    let (mut tangential, mut tangential_abs) = (0.0, 0.0);
+    for (plate, f, measured) in &plates {
+        travel += plate.travel();
+        if measured {
+            force += f.normal;
+            tangential += f.tangential;
+            tangential_abs += f.tangential_abs;
+        } else {
+            reaction += f.normal;
+        }
+    }
+    recorder.record_sample(ForceSample {
+        step: clock.step,
+        time: clock.time,
+        displacement: travel,
+        force,
+        reaction,
+        tangential,
+        tangential_abs,
+    });
 }

@@ -206,16 +206,8 @@ impl SimPlugin for ImpactPlugin {
                 .after(apply_plate_contact)
                 .run_if(resource_exists::<EnergyLedger>),
         );
-        sim.add_systems(
-            record_impact
-                .in_set(LoadingRecord)
-                .ambiguous_with(LoadingRecord),
-        );
-        sim.add_systems(
-            detect_separation
-                .in_set(LoadingEnd)
-                .ambiguous_with(LoadingEnd),
-        );
+        sim.add_systems(record_impact.in_set(LoadingRecord));
+        sim.add_systems(detect_separation.in_set(LoadingEnd));
     }
 }
 
@@ -359,7 +351,7 @@ pub fn record_impact(
         let (nodes, bonds, material, law, radii) = bodies.get(wall.body)?;
         let (centre, velocity) = centre_of_mass(nodes);
         let travel = (wall.centre_start - centre).dot(plate.normal);
-        recorder.set_last(clock.step, travel, force.normal, force.tangential);
+        recorder.record(&clock, travel, force.normal, force.tangential);
         let (Some(ledger), Some(history)) = (ledger.as_deref(), history.as_deref_mut()) else {
             continue;
         };

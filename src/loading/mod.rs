@@ -21,6 +21,17 @@ use bevy_ecs::prelude::{Entity, World};
 use crate::math::Real;
 use crate::schedule::SimBuilder;
 
+/// Every column `force.csv` can have, in order; a loading writes a prefix.
+pub const FORCE_COLUMNS: [&str; 7] = [
+    "step",
+    "time",
+    "displacement",
+    "force",
+    "reaction",
+    "tangential",
+    "tangential_abs",
+];
+
 /// A value out of range in a loading's scene fields: the field's path in the scene
 /// (`loading.Impact.speed`) and what was expected.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,6 +160,11 @@ pub trait LoadingSpec {
     /// Spawns the loading's loaders (entities, components, resources) into a world whose body
     /// is built.
     fn spawn(&self, world: &mut World, at: &SpawnAt<'_>);
+    /// The columns of `force.csv`: a prefix of [`FORCE_COLUMNS`] (the tangential forces are a
+    /// measured plate's, which only the Brazilian test has).
+    fn force_columns(&self) -> &'static [&'static str] {
+        &FORCE_COLUMNS[..5]
+    }
     /// The loading's own figures for `summary.json` (its `loading_results` object).
     fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
         let _ = world;

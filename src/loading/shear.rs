@@ -156,16 +156,8 @@ impl SimPlugin for ShearPlugin {
                 .after(program_plate_speed)
                 .before(move_plates),
         );
-        sim.add_systems(
-            record_shear
-                .in_set(LoadingRecord)
-                .ambiguous_with(LoadingRecord),
-        );
-        sim.add_systems(
-            detect_shear_failure
-                .in_set(LoadingEnd)
-                .ambiguous_with(LoadingEnd),
-        );
+        sim.add_systems(record_shear.in_set(LoadingRecord));
+        sim.add_systems(detect_shear_failure.in_set(LoadingEnd));
     }
 }
 
@@ -216,7 +208,7 @@ pub fn record_shear(
         // `n.perp()` is +x for a downward normal.
         let shear_force = -force.tangential * plate.normal.perp().x;
         let travel = sideways_travel(plate);
-        recorder.set_last(clock.step, travel, shear_force, force.normal);
+        recorder.record(&clock, travel, shear_force, force.normal);
         let Some(history) = history.as_deref_mut() else {
             continue;
         };

@@ -152,12 +152,7 @@ impl SimPlugin for TensionPlugin {
         let on = resource_exists::<Grips>;
         sim.add_systems(drive_grips.in_set(StepSystems::Loading).run_if(on));
         sim.add_systems(measure_grip_force.in_set(StepSystems::Failure).run_if(on));
-        sim.add_systems(
-            record_grip_force
-                .in_set(LoadingRecord)
-                .ambiguous_with(LoadingRecord)
-                .run_if(on),
-        );
+        sim.add_systems(record_grip_force.in_set(LoadingRecord).run_if(on));
     }
 }
 
@@ -204,18 +199,7 @@ pub fn measure_grip_force(
 
 /// Makes the right grip's force the recorded force and the left grip's the reaction.
 pub fn record_grip_force(clock: Res<Clock>, force: Res<GripForce>, mut recorder: ResMut<Recorder>) {
-    recorder.last_force = force.right;
-    recorder.last_displacement = force.travel;
-    if force.right > recorder.peak_force {
-        recorder.peak_force = force.right;
-        recorder.peak_displacement = force.travel;
-        recorder.peak_step = clock.step;
-    }
-    if let Some(s) = recorder.samples.last_mut().filter(|s| s.step == clock.step) {
-        s.force = force.right;
-        s.reaction = force.left;
-        s.displacement = force.travel;
-    }
+    recorder.record(&clock, force.travel, force.right, force.left);
 }
 
 /// Inserts the grips of a tension test on `body`: the nodes within `grip_length` (plus a hair, so

@@ -32,8 +32,6 @@ pub struct Summary {
     pub peak_force: f64,
     /// Plate travel at the peak (m).
     pub peak_displacement: f64,
-    /// `σ_t = 2F/(πD)` (Pa).
-    pub tensile_strength: f64,
     /// `E·s0` (Pa), the bond-level strength scale.
     pub e_s0: f64,
     /// Critical stretch.
@@ -55,9 +53,6 @@ pub struct Summary {
     /// Where the first bonds broke, over the radius (`[x/R, y/R]`): near `[0, 0]` for a crack that
     /// starts in the centre, near `[0, ±1]` for crushing at a plate.
     pub first_break_over_radius: Option<[f64; 2]>,
-    /// Step of the first bond failure within half a radius of the centre (compare with the peak
-    /// step: a splitting crack starts there before the peak).
-    pub first_central_break_step: Option<u64>,
     /// Step of the peak force.
     pub peak_step: u64,
     /// Defects drawn.
@@ -110,7 +105,6 @@ impl Summary {
             steps: r.steps,
             peak_force: r.peak_force,
             peak_displacement: r.peak_displacement,
-            tensile_strength: r.tensile_strength,
             e_s0: sim.scene().material.youngs_modulus * d.critical_stretch,
             critical_stretch: d.critical_stretch,
             fracture_energy: d.fracture_energy,
@@ -123,7 +117,6 @@ impl Summary {
             first_break_over_radius: r
                 .first_break
                 .map(|f| f.1.map(|v| 2.0 * v / sim.scene().body.size())),
-            first_central_break_step: r.first_central_break.map(|f| f.0),
             peak_step: r.peak_step,
             defects_total: r.defects_total,
             defects_in_disk: r.defects_in_disk,

@@ -11,26 +11,22 @@ fn csv_err(e: csv::Error) -> std::io::Error {
     std::io::Error::other(e)
 }
 
-/// `step,time,displacement,force,reaction,tangential,tangential_abs` rows (forces in N per m of
-/// thickness; the tangential ones the measured plate's friction, net and summed in magnitude).
+/// The loading's `force.csv` columns ([`crate::loading::LoadingSpec::force_columns`]): a prefix
+/// of `step,time,displacement,force,reaction,tangential,tangential_abs` (forces in N per m of
+/// thickness; the tangential ones a measured plate's friction, net and summed in magnitude).
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<()> {
+pub fn write_force_csv(
+    path: &Path,
+    columns: &[&str],
+    samples: &[ForceSample],
+) -> std::io::Result<()> {
     super::write_atomic(path, |w| {
         let mut c = csv::Writer::from_writer(w);
-        c.write_record([
-            "step",
-            "time",
-            "displacement",
-            "force",
-            "reaction",
-            "tangential",
-            "tangential_abs",
-        ])
-        .map_err(csv_err)?;
+        c.write_record(columns).map_err(csv_err)?;
         for s in samples {
-            c.write_record(&[
+            let all = [
                 s.step.to_string(),
                 s.time.to_string(),
                 s.displacement.to_string(),
@@ -38,8 +34,8 @@ pub fn write_force_csv(path: &Path, samples: &[ForceSample]) -> std::io::Result<
                 s.reaction.to_string(),
                 s.tangential.to_string(),
                 s.tangential_abs.to_string(),
-            ])
-            .map_err(csv_err)?;
+            ];
+            c.write_record(&all[..columns.len()]).map_err(csv_err)?;
         }
         c.flush()
     })

@@ -21,6 +21,7 @@ use super::spec::{Plan, Reference, Study, TestKey};
 use super::table::{self, Appender, REFERENCES_CSV, StudyLock, TESTS_CSV, TestRow};
 use crate::components::{Defect, Lattice};
 use crate::discretize::segments_cross;
+use crate::loading::brazilian::tensile_strength;
 use crate::resources::EndReason;
 use crate::scene::Body;
 use crate::sim::Sim;
@@ -478,9 +479,9 @@ pub fn run_test(
     row.defects_cracked = defects_cracked(&sim);
     row.peak_force = r.peak_force;
     row.peak_displacement = r.peak_displacement;
-    row.sigma_t = r.tensile_strength;
+    row.sigma_t = tensile_strength(r.peak_force, sim.scene().body.size());
     if matches!(key, TestKey::Reference(_)) {
-        row.sigma_th = r.tensile_strength;
+        row.sigma_th = row.sigma_t;
     }
     row.sigma_t_over_sigma_th = row.sigma_t / row.sigma_th;
     row.fragment_count = r.fragments.count();

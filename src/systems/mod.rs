@@ -7,7 +7,6 @@ pub mod end_of_test;
 pub mod failure;
 pub mod forces;
 pub mod integrate;
-pub mod record;
 
 /// Nodes per rayon task: large enough that scheduling costs little, small enough to balance.
 pub(crate) const MIN_NODES_PER_TASK: usize = 1024;

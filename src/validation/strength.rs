@@ -128,7 +128,7 @@ pub fn run_brazilian(scene: &Scene) -> RunOutcome {
     let _ = std::fs::remove_file(&tmp);
     RunOutcome {
         peak_force: r.peak_force,
-        strength: r.tensile_strength,
+        strength: crate::loading::brazilian::tensile_strength(r.peak_force, scene.body.size()),
         steps: r.steps,
         wall_seconds: start.elapsed().as_secs_f64(),
         end_reason: reason.as_str(),
