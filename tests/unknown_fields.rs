@@ -5,9 +5,11 @@
 //! step and approach are written out in full (every field, struct names included); at each place
 //! where a struct's fields begin, the RON text gets one unknown field, and the loader must refuse
 //! that text with a parse error naming the field. Why it cannot miss a type added later: the
-//! types are read from the source of `src/scene/types.rs` (every `struct Name {` and every
-//! struct variant `Name {` of an enum), and each must be among the struct positions the walk
-//! visited; a new type without a scene exercising it fails this test until one is added here.
+//! types are read from the sources of the format (`src/scene/types.rs`, the defects', every
+//! loading's: each `struct Name {` and each struct variant `Name {` of an enum marked
+//! `deny_unknown_fields`), and each must be among the struct positions the walk
+//! visited; a new type without a scene exercising it fails this test until one is added here
+//! (the shipped scenes of `scenes/` are in the walk, so a new loading's scene file is enough).
 
 use perigrain::scene::{BrazilianSpec, ImpactSpec, PulseSpec, ShearSpec, TensionSpec};
 use std::collections::BTreeSet;
@@ -77,7 +79,16 @@ fn scenes() -> Vec<Scene> {
         s.loading = loading;
         s
     };
-    vec![
+    // The shipped scenes too: a new loading's scene file brings its type into the walk.
+    let mut shipped: Vec<Scene> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+            .filter_map(|p| scene::load(&p).ok())
+            .collect();
+    shipped.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut all = vec![
         brazilian,
         tension,
         with(Loading::Pulse(PulseSpec {
@@ -97,7 +108,9 @@ fn scenes() -> Vec<Scene> {
             shear_speed: 0.5,
             servo_speed: 1.0,
         })),
-    ]
+    ];
+    all.extend(shipped);
+    all
 }
 
 /// Byte offsets just after each `(` that opens named fields (`Name(field: …`), with the name
@@ -119,26 +132,35 @@ fn struct_positions(text: &str) -> Vec<(usize, String)> {
 }
 
 /// The files that declare types of the scene format: the scene's own, the defect population's,
-/// and each loading's (whose scene type `XSpec` is written as the variant `X(…)`).
-const FORMAT_SOURCES: &[(&str, &str)] = &[
-    ("types.rs", include_str!("../src/scene/types.rs")),
-    (
-        "defect_spec.rs",
-        include_str!("../src/discretize/defect_spec.rs"),
-    ),
-    ("brazilian.rs", include_str!("../src/loading/brazilian.rs")),
-    ("tension.rs", include_str!("../src/loading/tension.rs")),
-    ("pulse.rs", include_str!("../src/loading/pulse.rs")),
-    ("impact.rs", include_str!("../src/loading/impact.rs")),
-    ("shear.rs", include_str!("../src/loading/shear.rs")),
-];
+/// and every loading's (whose scene type `XSpec` is written as the variant `X(…)`).
+fn format_sources() -> Vec<(String, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = vec![
+        root.join("scene/types.rs"),
+        root.join("discretize/defect_spec.rs"),
+    ];
+    let mut loadings: Vec<_> = std::fs::read_dir(root.join("loading"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
+        .collect();
+    loadings.sort();
+    files.extend(loadings);
+    files
+        .into_iter()
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect()
+}
 
 /// The structs and struct variants of the scene format: the types marked
-/// `#[serde(deny_unknown_fields)]` in [`FORMAT_SOURCES`], and the struct variants of such enums.
+/// `#[serde(deny_unknown_fields)]` in [`format_sources`], and the struct variants of such enums.
 fn declared_types() -> BTreeSet<String> {
     let mut out = BTreeSet::new();
-    for (file, source) in FORMAT_SOURCES {
-        let in_loading = !matches!(*file, "types.rs" | "defect_spec.rs");
+    for (file, source) in format_sources() {
+        let in_loading = !matches!(file.as_str(), "types.rs" | "defect_spec.rs");
         let mut in_enum = false;
         let mut marked = false;
         for line in source.lines() {

@@ -11,6 +11,7 @@ pub mod brazilian;
 pub mod energy_ledger;
 pub mod history;
 pub mod impact;
+pub mod kalthoff_winkler;
 pub mod plates;
 pub mod pulse;
 pub mod shear;

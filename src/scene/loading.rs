@@ -15,37 +15,84 @@ use serde::de::{self, EnumAccess, MapAccess, SeqAccess, VariantAccess, Visitor};
 use serde::ser::{self, Impossible, SerializeStruct, SerializeStructVariant};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::{BrazilianSpec, ImpactSpec, LoadingSpec, PulseSpec, ShearSpec, TensionSpec};
+use crate::loading::LoadingSpec;
+use crate::loading::{brazilian, impact, kalthoff_winkler, pulse, shear, tension};
 
-/// How the particle is loaded: one variant per loading.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Loading {
-    /// Diametral compression between two plates ([`BrazilianSpec`]).
-    Brazilian(BrazilianSpec),
-    /// Uniaxial tension between two grips ([`TensionSpec`]).
-    Tension(TensionSpec),
-    /// An initial velocity pulse and free motion ([`PulseSpec`]).
-    Pulse(PulseSpec),
-    /// A particle thrown at a rigid wall ([`ImpactSpec`]).
-    Impact(ImpactSpec),
-    /// Shear between two plates under a constant normal force ([`ShearSpec`]).
-    Shear(ShearSpec),
+/// Declares [`Loading`] with one variant per loading, and what names a variant: its
+/// [`LoadingSpec`], its name and its index for (de)serializing. Adding a loading is one line.
+macro_rules! loadings {
+    ($($(#[$doc:meta])* $variant:ident($spec:ty),)*) => {
+        /// How the particle is loaded: one variant per loading.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum Loading {
+            $($(#[$doc])* $variant($spec),)*
+        }
+
+        /// The variants' names, in declaration order (their index in binary formats).
+        const VARIANTS: &[&str] = &[$(stringify!($variant)),*];
+
+        impl Loading {
+            /// The loading every question about this one is handed to.
+            pub fn spec(&self) -> &dyn LoadingSpec {
+                match self {
+                    $(Loading::$variant(s) => s,)*
+                }
+            }
+
+            /// The variant's index in [`VARIANTS`].
+            fn index(&self) -> u32 {
+                let name = match self {
+                    $(Loading::$variant(_) => stringify!($variant),)*
+                };
+                VARIANTS.iter().position(|n| *n == name).expect("listed") as u32
+            }
+        }
+
+        impl Serialize for Loading {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                let index = self.index();
+                let as_variant = AsStructVariant {
+                    inner: s,
+                    index,
+                    variant: VARIANTS[index as usize],
+                };
+                match self {
+                    $(Loading::$variant(x) => x.serialize(as_variant),)*
+                }
+            }
+        }
+
+        /// Reads the fields of the variant named `name`.
+        fn read_variant<'de, A: VariantAccess<'de>>(
+            name: &str,
+            variant: A,
+        ) -> Result<Loading, A::Error> {
+            match name {
+                $(stringify!($variant) => variant
+                    .struct_variant(&[], Fields::new())
+                    .map(Loading::$variant),)*
+                other => Err(de::Error::unknown_variant(other, VARIANTS)),
+            }
+        }
+    };
 }
 
-/// The variants' names, in declaration order (their index in binary formats).
-const VARIANTS: &[&str] = &["Brazilian", "Tension", "Pulse", "Impact", "Shear"];
+loadings! {
+    /// Diametral compression between two plates.
+    Brazilian(brazilian::BrazilianSpec),
+    /// Uniaxial tension between two grips.
+    Tension(tension::TensionSpec),
+    /// An initial velocity pulse and free motion.
+    Pulse(pulse::PulseSpec),
+    /// A particle thrown at a rigid wall.
+    Impact(impact::ImpactSpec),
+    /// Shear between two plates under a constant normal force.
+    Shear(shear::ShearSpec),
+    /// A doubly notched plate struck between its notches (Kalthoff–Winkler).
+    KalthoffWinkler(kalthoff_winkler::KalthoffWinklerSpec),
+}
 
 impl Loading {
-    /// The loading every question about this one is handed to.
-    pub fn spec(&self) -> &dyn LoadingSpec {
-        match self {
-            Loading::Brazilian(s) => s,
-            Loading::Tension(s) => s,
-            Loading::Pulse(s) => s,
-            Loading::Impact(s) => s,
-            Loading::Shear(s) => s,
-        }
-    }
     /// The loading's name in outputs (`brazilian`, `tension`, `pulse`, `impact`, `shear`).
     pub fn kind(&self) -> &'static str {
         self.spec().kind()
@@ -62,23 +109,6 @@ impl Loading {
     }
 }
 
-impl Serialize for Loading {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let as_variant = |index: u32| AsStructVariant {
-            inner: s,
-            index,
-            variant: VARIANTS[index as usize],
-        };
-        match self {
-            Loading::Brazilian(x) => x.serialize(as_variant(0)),
-            Loading::Tension(x) => x.serialize(as_variant(1)),
-            Loading::Pulse(x) => x.serialize(as_variant(2)),
-            Loading::Impact(x) => x.serialize(as_variant(3)),
-            Loading::Shear(x) => x.serialize(as_variant(4)),
-        }
-    }
-}
-
 impl<'de> Deserialize<'de> for Loading {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_enum("Loading", VARIANTS, LoadingVisitor)
@@ -91,54 +121,34 @@ impl<'de> Visitor<'de> for LoadingVisitor {
     type Value = Loading;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a loading: one of Brazilian, Tension, Pulse, Impact, Shear")
+        write!(f, "a loading: one of {}", VARIANTS.join(", "))
     }
 
     fn visit_enum<A: EnumAccess<'de>>(self, data: A) -> Result<Loading, A::Error> {
-        let (VariantIndex(index), variant) = data.variant()?;
-        match index {
-            0 => variant
-                .struct_variant(&[], Fields::new())
-                .map(Loading::Brazilian),
-            1 => variant
-                .struct_variant(&[], Fields::new())
-                .map(Loading::Tension),
-            2 => variant
-                .struct_variant(&[], Fields::new())
-                .map(Loading::Pulse),
-            3 => variant
-                .struct_variant(&[], Fields::new())
-                .map(Loading::Impact),
-            _ => variant
-                .struct_variant(&[], Fields::new())
-                .map(Loading::Shear),
-        }
+        let (VariantName(name), variant) = data.variant()?;
+        read_variant(&name, variant)
     }
 }
 
-/// A variant's name, read as its index in [`VARIANTS`].
-struct VariantIndex(usize);
+/// A variant's name (or, in a binary format, its index in [`VARIANTS`]).
+struct VariantName(String);
 
-impl<'de> Deserialize<'de> for VariantIndex {
+impl<'de> Deserialize<'de> for VariantName {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Name;
         impl Visitor<'_> for Name {
-            type Value = VariantIndex;
+            type Value = VariantName;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("a loading's name")
             }
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<VariantIndex, E> {
-                VARIANTS
-                    .iter()
-                    .position(|n| *n == v)
-                    .map(VariantIndex)
-                    .ok_or_else(|| E::unknown_variant(v, VARIANTS))
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<VariantName, E> {
+                Ok(VariantName(v.to_owned()))
             }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<VariantIndex, E> {
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<VariantName, E> {
                 usize::try_from(v)
                     .ok()
-                    .filter(|&i| i < VARIANTS.len())
-                    .map(VariantIndex)
+                    .and_then(|i| VARIANTS.get(i))
+                    .map(|n| VariantName((*n).to_owned()))
                     .ok_or_else(|| E::invalid_value(de::Unexpected::Unsigned(v), &self))
             }
         }
