@@ -12,6 +12,7 @@
 )]
 
 pub mod analysis;
+pub mod atomic_file;
 pub mod checkpoint;
 pub mod cli;
 pub mod components;

@@ -34,7 +34,7 @@ pub struct EndCondition {
     /// End when the force falls below this fraction of the peak, after the peak, once bonds broke.
     pub force_below_peak_fraction: Option<Real>,
     /// End when the measured plate has travelled this far (m).
-    pub max_plate_travel: Option<Real>,
+    pub max_travel: Option<Real>,
     /// Step cap.
     pub max_steps: u64,
 }

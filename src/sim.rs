@@ -26,6 +26,8 @@ pub struct Sim {
     step: Schedule,
     scene: Scene,
     derived: Derived,
+    /// The body the scene spawns (`scene::spawn` returns it), kept rather than queried.
+    body: Entity,
 }
 
 /// The step schedule with its sets chained in the order of [`StepSystems`], a single-threaded
@@ -91,6 +93,7 @@ impl Sim {
             step: step_schedule(),
             scene: scene.clone(),
             derived,
+            body: Entity::PLACEHOLDER,
         };
         sim.add_plugin(&CorePlugin);
         // Only the scene's loading: the systems of the others would idle on every step.
@@ -98,7 +101,7 @@ impl Sim {
             world: &mut sim.world,
             schedule: &mut sim.step,
         });
-        crate::scene::spawn(&mut sim.world, scene, &sim.derived);
+        sim.body = crate::scene::spawn(&mut sim.world, scene, &sim.derived);
         Ok(sim)
     }
 
@@ -174,15 +177,18 @@ impl Sim {
         *self.world.resource::<Clock>()
     }
 
-    /// The first body's nodes and bonds.
+    /// The body's entity.
+    pub fn body_entity(&self) -> Entity {
+        self.body
+    }
+
+    /// The body's nodes and bonds.
     pub fn body(&self) -> (&Nodes, &Bonds) {
-        let mut q = self
-            .world
-            .try_query::<(&Nodes, &Bonds)>()
-            .expect("components are registered at spawn");
-        q.iter(&self.world)
-            .next()
-            .expect("a scene always spawns one body")
+        let body = self.world.entity(self.body);
+        (
+            body.get::<Nodes>().expect("the body has nodes"),
+            body.get::<Bonds>().expect("the body has bonds"),
+        )
     }
 
     /// The loading's own figures for `summary.json` (its `loading_results` object): empty for
@@ -193,7 +199,7 @@ impl Sim {
 
     /// Results of the test so far (peak force, strength, fragments, fields).
     pub fn results(&self) -> TestResults {
-        analysis::results(&self.world, self.scene.output.damage_threshold)
+        analysis::results(&self.world, self.body, self.scene.output.damage_threshold)
     }
 
     /// A hash of every node position and bond state bit: equal hashes mean (with overwhelming

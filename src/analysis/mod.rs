@@ -9,6 +9,7 @@ pub use energy::{kinetic_energy, strain_energy};
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
 
+use bevy_ecs::entity::Entity;
 use bevy_ecs::world::World;
 
 use crate::components::{Bonds, Defect, Lattice, Nodes, Particle};
@@ -58,20 +59,17 @@ impl TestResults {
     }
 }
 
-/// Gathers the results of the body in `world` in its current state; fragments are the regions
-/// separated by nodes of damage above `damage_threshold`.
-pub fn results(world: &World, damage_threshold: f64) -> TestResults {
-    let mut body_q = world
-        .try_query::<(&Nodes, &Bonds)>()
-        .expect("registered at spawn");
-    let (nodes, bonds) = body_q.iter(world).next().expect("one body");
+/// Gathers the results of the body `body` of `world` in its current state; fragments are the
+/// regions separated by nodes of damage above `damage_threshold`.
+pub fn results(world: &World, body: Entity, damage_threshold: f64) -> TestResults {
+    let b = world.entity(body);
+    let nodes = b.get::<Nodes>().expect("the body has nodes");
+    let bonds = b.get::<Bonds>().expect("the body has bonds");
+    let lattice = b.get::<Lattice>().expect("the body has a lattice");
+    let particle = b.get::<Particle>().expect("the body has a size");
     let recorder = world.resource::<Recorder>();
     let status = world.resource::<Status>();
     let damage = bonds.damage();
-    let mut world_q = world
-        .try_query::<(&Lattice, &Particle)>()
-        .expect("registered at spawn");
-    let (lattice, particle) = world_q.iter(world).next().expect("one body");
     let fragments = flood_fill(lattice, &damage, damage_threshold);
     let (mut total, mut inside) = (0, 0);
     if let Some(mut q) = world.try_query::<&Defect>() {

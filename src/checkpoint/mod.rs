@@ -14,7 +14,6 @@
 
 pub mod state;
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -239,23 +238,11 @@ pub fn load(path: &Path, sim: &mut Sim) -> Result<Meta, CheckpointError> {
 /// # Errors
 /// [`CheckpointError::Write`].
 pub fn write_durably(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
-    let err = |source| CheckpointError::Write {
-        path: path.into(),
-        source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(err)?;
-        f.write_all(bytes).map_err(err)?;
-        f.sync_all().map_err(err)?;
-    }
-    std::fs::rename(&tmp, path).map_err(err)?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    // Folders cannot be opened for syncing everywhere (Windows): the rename is done either way.
-    if let Ok(d) = std::fs::File::open(dir.unwrap_or(Path::new("."))) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    use crate::atomic_file::{Durability, write_atomic};
+    write_atomic(path, Durability::Synced, |w| w.write_all(bytes)).map_err(|source| {
+        CheckpointError::Write {
+            path: path.into(),
+            source,
+        }
+    })
 }

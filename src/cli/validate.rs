@@ -90,8 +90,7 @@ pub fn validate(args: &ValidateArgs) -> anyhow::Result<i32> {
 }
 
 fn write(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
+    use crate::atomic_file::{Durability, write_atomic};
+    write_atomic(path, Durability::Renamed, |w| w.write_all(bytes))
         .with_context(|| format!("cannot write {}", path.display()))
 }

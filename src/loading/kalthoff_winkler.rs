@@ -14,7 +14,7 @@
 //! and that force, and [`watch_notch_tips`] notes the step each crack starts: the first bond
 //! broken at a node near a notch tip (the notches' own cut bonds, of zero stiffness, are not
 //! cracks). At the end, [`crack_angles`] reads each crack's direction from the damage field.
-//! The test ends at the travel `stop.max_plate_travel` (the projectile's speed times the
+//! The test ends at the travel `stop.max_travel` (the projectile's speed times the
 //! duration, 90 µs in the references).
 
 use bevy_ecs::prelude::*;

@@ -17,20 +17,11 @@ pub use vtu::write_vtu;
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `path` atomically: `fill` writes into `path.tmp`, which is then renamed.
+/// Writes an output file atomically ([`crate::atomic_file`]): a run's outputs are rewritten by
+/// the next run, not read back, so the rename is enough.
 pub(crate) fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    {
-        let file = std::fs::File::create(&tmp)?;
-        let mut w = std::io::BufWriter::new(file);
-        fill(&mut w)?;
-        w.flush()?;
-    }
-    std::fs::rename(&tmp, path)
+    crate::atomic_file::write_atomic(path, crate::atomic_file::Durability::Renamed, fill)
 }

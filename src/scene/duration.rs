@@ -17,7 +17,7 @@
 //! 3. **The plates' program**: the scene's own [`SpeedProgram`] (the one the run uses) is fed
 //!    that force and those breaks and integrated in steps of a twentieth of a transit time; the
 //!    test ends [`POST_PEAK_TRANSITS`] transit times after the peak (the crack crossing and the
-//!    force dropping), or at `max_plate_travel`, or at the step cap.
+//!    force dropping), or at `max_travel`, or at the step cap.
 //!
 //! For `scenes/brazilian.ron` it gives 8 719 steps against 10 043 run (−13%), and 22 840
 //! against 21 186 for `scenes/brazilian_intact.ron` (+8%); at 64 nodes per diameter 1 348
@@ -130,7 +130,7 @@ pub fn estimate(scene: &Scene, d: &Derived) -> Option<DurationEstimate> {
         return None;
     }
     let cap = scene.stop.max_steps as f64 * d.dt;
-    let max_travel = scene.stop.max_plate_travel.unwrap_or(f64::INFINITY);
+    let max_travel = scene.stop.max_travel.unwrap_or(f64::INFINITY);
     let (mut t, mut u, mut broken, mut intense_fed) = (0.0, 0.0, 0u64, false);
     let mut peak_time = None;
     let end_time = loop {

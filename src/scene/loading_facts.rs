@@ -26,7 +26,7 @@ impl Scene {
             contact_stiffness: self.contact.stiffness,
             damping_ratio: self.damping.ratio,
             force_drop: self.stop.force_below_peak_fraction,
-            max_travel: self.stop.max_plate_travel,
+            max_travel: self.stop.max_travel,
         }
     }
 }

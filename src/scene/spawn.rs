@@ -157,7 +157,7 @@ pub fn spawn(world: &mut World, scene: &Scene, d: &Derived) -> Entity {
             .stop
             .force_below_peak_fraction
             .filter(|_| scene.loading.ends_on_force_drop()),
-        max_plate_travel: scene.stop.max_plate_travel,
+        max_travel: scene.stop.max_travel,
         max_steps: scene.stop.max_steps,
     });
     world.insert_resource(Status::default());

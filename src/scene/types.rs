@@ -437,8 +437,10 @@ pub struct StopSpec {
     /// End once the loading's displacement reaches this (m): the measured plate's travel (Brazilian),
     /// the grip travel (tension), the centre of mass's travel towards the wall (impact), the top
     /// plate's sideways travel (shear). `None` disables it (default).
-    #[serde(default)]
-    pub max_plate_travel: Option<f64>,
+    /// (Named `max_plate_travel` until 2026-12-17, when it was the plates' alone; the old name
+    /// still reads.)
+    #[serde(default, alias = "max_plate_travel")]
+    pub max_travel: Option<f64>,
     /// Hard cap on the step count (default 200 000).
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
@@ -455,7 +457,7 @@ impl Default for StopSpec {
     fn default() -> Self {
         Self {
             force_below_peak_fraction: default_force_drop(),
-            max_plate_travel: None,
+            max_travel: None,
             max_steps: default_max_steps(),
         }
     }

@@ -284,8 +284,8 @@ impl Scene {
         if let Some(f) = self.stop.force_below_peak_fraction {
             fraction("stop.force_below_peak_fraction", f)?;
         }
-        if let Some(t) = self.stop.max_plate_travel {
-            positive("stop.max_plate_travel", t)?;
+        if let Some(t) = self.stop.max_travel {
+            positive("stop.max_travel", t)?;
         }
         if self.stop.max_steps == 0 {
             return Err(bad("stop.max_steps", "expected at least 1 step"));

@@ -321,18 +321,9 @@ pub fn write_rows(path: &Path, rows: &[TestRow]) -> Result<(), StudyError> {
 /// # Errors
 /// I/O errors.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp{}",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    let io = |e| StudyError::io(path, e);
-    {
-        let mut f = File::create(&tmp).map_err(io)?;
-        f.write_all(bytes).map_err(io)?;
-        f.sync_all().map_err(io)?;
-    }
-    std::fs::rename(&tmp, path).map_err(io)
+    use crate::atomic_file::{Durability, write_atomic};
+    write_atomic(path, Durability::Synced, |w| w.write_all(bytes))
+        .map_err(|e| StudyError::io(path, e))
 }
 
 /// An exclusive lock on a study folder, held while the value lives. It is an advisory `flock`

@@ -34,7 +34,7 @@ pub fn detect_end_of_test(
         status.ended = Some(EndReason::ForceDrop);
         return;
     }
-    if let Some(max) = end.max_plate_travel
+    if let Some(max) = end.max_travel
         && recorder.last_displacement >= max
     {
         status.ended = Some(EndReason::PlateTravel);

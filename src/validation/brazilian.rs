@@ -35,7 +35,7 @@ pub fn elastic_scene(mode: Mode) -> Scene {
         {
             *nodes_per_diameter = 64;
         }
-        s.stop.max_plate_travel = Some(3e-4);
+        s.stop.max_travel = Some(3e-4);
     }
     s
 }
@@ -80,7 +80,7 @@ pub fn elastic_disk(mode: Mode) -> CaseReport {
     elastic_disk_case(&elastic_scene(mode))
 }
 
-/// Case 3 on `s` (a Brazilian scene with `stop.max_plate_travel` set: the travel at which the plate
+/// Case 3 on `s` (a Brazilian scene with `stop.max_travel` set: the travel at which the plate
 /// stops).
 pub fn elastic_disk_case(s: &Scene) -> CaseReport {
     let mut r = CaseReport::new(
