@@ -185,7 +185,7 @@ pub fn drive_shear(
             0.0
         };
         let n = plate.normal;
-        plate.velocity = n * servo_speed(&shear, force.normal) + Vector::new(sideways, 0.0);
+        plate.velocity = n * servo_speed(shear, force.normal) + Vector::new(sideways, 0.0);
     }
 }
 
