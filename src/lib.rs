@@ -12,6 +12,7 @@
 )]
 
 pub mod analysis;
+pub mod atomic_file;
 pub mod checkpoint;
 pub mod cli;
 pub mod components;
@@ -20,7 +21,9 @@ pub mod loading;
 pub mod math;
 pub mod output;
 pub mod resources;
+pub mod saved_state;
 pub mod scene;
+pub mod schedule;
 pub mod sim;
 pub mod study;
 pub mod systems;

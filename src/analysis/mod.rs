@@ -1,15 +1,19 @@
 //! Analyses of a finished (or paused) test: pure functions on the state, plus [`results`], which
 //! gathers what a run reports.
 
+mod energy;
 mod fragments;
 mod stress;
 
+pub use energy::{kinetic_energy, strain_energy};
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
 
-use crate::components::{Defect, Lattice, Particle};
-use crate::resources::{EndReason, FailureStats, Recorder, Status};
-use crate::sim::Sim;
+use bevy_ecs::entity::Entity;
+use bevy_ecs::world::World;
+
+use crate::components::{Bonds, Defect, Lattice, Nodes, Particle};
+use crate::resources::{Clock, EndReason, FailureStats, Recorder, Status};
 
 /// What one test reports: its figures and the final fields.
 #[derive(Debug, Clone)]
@@ -28,14 +32,10 @@ pub struct TestResults {
     pub peak_displacement: f64,
     /// Step of the peak.
     pub peak_step: u64,
-    /// Tensile strength `σ_t = 2F/(πD)` (Pa, unit thickness).
-    pub tensile_strength: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step and place (m) of the first bond failure.
     pub first_break: Option<(u64, [f64; 2])>,
-    /// Step and place (m) of the first bond failure within half a radius of the centre.
-    pub first_central_break: Option<(u64, [f64; 2])>,
     /// Defects drawn (in the circumscribing square, for random populations).
     pub defects_total: usize,
     /// Defects with some part inside the particle.
@@ -59,18 +59,18 @@ impl TestResults {
     }
 }
 
-/// Gathers the results of `sim` in its current state.
-pub fn results(sim: &Sim) -> TestResults {
-    let world = &sim.world;
-    let (nodes, bonds) = sim.body();
+/// Gathers the results of the body `body` of `world` in its current state; fragments are the
+/// regions separated by nodes of damage above `damage_threshold`.
+pub fn results(world: &World, body: Entity, damage_threshold: f64) -> TestResults {
+    let b = world.entity(body);
+    let nodes = b.get::<Nodes>().expect("the body has nodes");
+    let bonds = b.get::<Bonds>().expect("the body has bonds");
+    let lattice = b.get::<Lattice>().expect("the body has a lattice");
+    let particle = b.get::<Particle>().expect("the body has a size");
     let recorder = world.resource::<Recorder>();
     let status = world.resource::<Status>();
     let damage = bonds.damage();
-    let mut world_q = world
-        .try_query::<(&Lattice, &Particle)>()
-        .expect("registered at spawn");
-    let (lattice, particle) = world_q.iter(world).next().expect("one body");
-    let fragments = flood_fill(lattice, &damage, sim.scene().output.damage_threshold);
+    let fragments = flood_fill(lattice, &damage, damage_threshold);
     let (mut total, mut inside) = (0, 0);
     if let Some(mut q) = world.try_query::<&Defect>() {
         for d in q.iter(world) {
@@ -78,7 +78,7 @@ pub fn results(sim: &Sim) -> TestResults {
             inside += usize::from(d.inside);
         }
     }
-    let clock = sim.clock();
+    let clock = *world.resource::<Clock>();
     TestResults {
         node_count: nodes.len(),
         bond_count: bonds.bond_count(),
@@ -87,10 +87,8 @@ pub fn results(sim: &Sim) -> TestResults {
         peak_force: recorder.peak_force,
         peak_displacement: recorder.peak_displacement,
         peak_step: recorder.peak_step,
-        tensile_strength: 2.0 * recorder.peak_force / (std::f64::consts::PI * particle.diameter),
         broken_bonds: world.resource::<FailureStats>().broken_total,
         first_break: world.resource::<FailureStats>().first_break,
-        first_central_break: world.resource::<FailureStats>().first_central_break,
         defects_total: total,
         defects_in_disk: inside,
         fragments,

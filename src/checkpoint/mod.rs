@@ -14,7 +14,6 @@
 
 pub mod state;
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -30,8 +29,9 @@ pub const SCENE_FILE: &str = "scene.ron";
 pub const MAGIC: [u8; 8] = *b"PGCKPT\r\n";
 /// Version of the layout of [`Meta`] and [`state::WorldState`]; bumped whenever either changes.
 /// 4: the tangential contact springs ([`crate::components::ContactSlip`], the energy ledger's
-/// copy) and the tangential columns of the force samples.
-pub const FORMAT_VERSION: u32 = 4;
+/// copy) and the tangential columns of the force samples. 5: the loading's state as the named
+/// parts its plugin registers ([`crate::saved_state::SavedParts`]) instead of fixed fields.
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// What a checkpoint says about itself.
@@ -238,23 +238,11 @@ pub fn load(path: &Path, sim: &mut Sim) -> Result<Meta, CheckpointError> {
 /// # Errors
 /// [`CheckpointError::Write`].
 pub fn write_durably(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
-    let err = |source| CheckpointError::Write {
-        path: path.into(),
-        source,
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(err)?;
-        f.write_all(bytes).map_err(err)?;
-        f.sync_all().map_err(err)?;
-    }
-    std::fs::rename(&tmp, path).map_err(err)?;
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    // Folders cannot be opened for syncing everywhere (Windows): the rename is done either way.
-    if let Ok(d) = std::fs::File::open(dir.unwrap_or(Path::new("."))) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    use crate::atomic_file::{Durability, write_atomic};
+    write_atomic(path, Durability::Synced, |w| w.write_all(bytes)).map_err(|source| {
+        CheckpointError::Write {
+            path: path.into(),
+            source,
+        }
+    })
 }

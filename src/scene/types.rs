@@ -4,6 +4,16 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::loading::Loading;
+pub use crate::discretize::{DefectSpec, Defects, Normal};
+pub use crate::loading::LoadingSpec;
+pub use crate::loading::brazilian::Approach;
+pub use crate::loading::brazilian::BrazilianSpec;
+pub use crate::loading::impact::ImpactSpec;
+pub use crate::loading::pulse::PulseSpec;
+pub use crate::loading::shear::ShearSpec;
+pub use crate::loading::tension::TensionSpec;
+
 /// The current scene format version. Version 2 made the triangular lattice the default of a
 /// body that names none, version 3 the partial-area weights ([`EdgeWeights::PartialArea`]) of a
 /// material that names none; an older scene keeps the discretization it was written for
@@ -310,278 +320,6 @@ pub enum Fracture {
     CriticalStretch(f64),
 }
 
-/// A normally distributed quantity, truncated to positive values by redrawing.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Normal {
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation (≥ 0).
-    pub std: f64,
-}
-
-/// The defect population of the particle.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub enum Defects {
-    /// A defect-free particle.
-    #[default]
-    None,
-    /// The reference study's random population (docs/MODEL.md §2, §5), scaled with the particle size
-    /// `D/D0`: the count in the circumscribing square is Poisson with mean `count_at_d0·(D/D0)²`,
-    /// centres uniform in the square, orientations uniform, lengths `Normal` in units of `D0`
-    /// (so `ℓ/D = (ℓ/D0)/(D/D0)`), modulus ratios `E_d/E` `Normal`.
-    Random {
-        /// Particle size relative to the reference size, `D/D0`.
-        d_over_d0: f64,
-        /// Mean defect count in the circumscribing square at `D = D0` (reference: 100).
-        count_at_d0: f64,
-        /// Defect length in units of `D0` (reference: mean 0.035, std 0.005).
-        length_over_d0: Normal,
-        /// Defect modulus ratio `E_d/E` (reference: mean 0.2, std 0.005): the mean in `[0, 1]`
-        /// (0 with std 0: cracks), draws above 1 clamped to 1, since the time step's bound assumes
-        /// defects only weaken bonds.
-        modulus_ratio: Normal,
-    },
-    /// Explicit segments, in metres.
-    List(Vec<DefectSpec>),
-}
-
-/// One straight defect segment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DefectSpec {
-    /// One end (m).
-    pub a: (f64, f64),
-    /// The other end (m).
-    pub b: (f64, f64),
-    /// `E_d/E` given to every bond that crosses it, in `[0, 1]`: 0 cuts those bonds (a crack);
-    /// above 1 is refused, since the time step's bound assumes defects only weaken bonds.
-    pub modulus_ratio: f64,
-}
-
-/// How the particle is loaded: one variant per loading plugin.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum Loading {
-    /// Diametral compression between two rigid horizontal plates closing at `plate_speed`, each
-    /// moving at half of it (the disk's centre of mass stays at rest).
-    Brazilian {
-        /// Closing speed of the plates (m/s) while the particle fractures: from the first broken bond to
-        /// the end of the test.
-        plate_speed: f64,
-        /// How the plate gets there (default [`Approach::Constant`]: at `plate_speed` throughout).
-        #[serde(default)]
-        approach: Approach,
-    },
-    /// Uniaxial tension between two grips (`loading::tension`): the nodes within `grip_length` of
-    /// each end along x are held at their reference x plus a prescribed travel, the right grip
-    /// moving at `+grip_speed`, the left one at `−grip_speed`; their y is free (frictionless grips,
-    /// so the part between them is in uniaxial stress). The measured force is the bond force the
-    /// right grip holds, the reaction the left one's.
-    Tension {
-        /// Speed of each grip (m/s).
-        grip_speed: f64,
-        /// Length of each grip along x (m), at least one spacing.
-        grip_length: f64,
-        /// Travel of each grip (m) at which both stop and hold; `None` (default): they never stop.
-        #[serde(default)]
-        hold_at: Option<f64>,
-    },
-    /// No loader: an initial velocity pulse `v_x = velocity·exp(−((x − centre)/width)²)` and free
-    /// motion (`loading::pulse`), for wave-speed and energy checks.
-    Pulse {
-        /// Peak initial velocity along x (m/s).
-        velocity: f64,
-        /// Gaussian half-width `w` of the pulse (m).
-        width: f64,
-        /// x of the pulse's centre (m).
-        centre: f64,
-        /// Hold every node at its reference y (default false): a plane wave in uniaxial strain, as
-        /// in a sheet much wider than the pulse, instead of a strip with free sides.
-        #[serde(default)]
-        plane_wave: bool,
-    },
-    /// A particle thrown at a fixed rigid wall (`loading::impact`). Every node starts with the
-    /// velocity of one rigid motion: the centre of mass moves at `speed` towards the wall, at
-    /// `angle` from the wall's normal, and the body spins at `spin`. The wall is a plate below the
-    /// particle touching its lowest node row with zero overlap, so contact begins at once, with
-    /// the scene's contact law (penalty, Coulomb friction, viscosity). The measured force is the
-    /// wall's normal force. The test ends when the fragments have separated: once the wall has
-    /// been touched and then, over a window of `settle_transits` wave transit times `D/c`, no node
-    /// has touched it and fewer than 0.1% of the bonds have broken
-    /// (`loading::impact::SETTLED_BREAK_FRACTION`); `stop.force_below_peak_fraction` does not
-    /// apply. Or at the step cap.
-    Impact {
-        /// Impact speed of the centre of mass (m/s).
-        speed: f64,
-        /// Angle between the velocity and the wall's normal (degrees, in `[0, 90)`; default 0,
-        /// a normal impact); the tangential part of the velocity is along +x.
-        #[serde(default)]
-        angle: f64,
-        /// Spin (rad/s, counter-clockwise; default 0).
-        #[serde(default)]
-        spin: f64,
-        /// Quiet window (in wave transit times `D/c`) without wall contact and with fracture
-        /// stopped after which the fragments count as separated (default 5: a crack crosses
-        /// the particle in about two transit times at the Rayleigh speed, so five leave the
-        /// last cracks time to run and the rebound time to clear the wall).
-        #[serde(default = "default_settle_transits")]
-        settle_transits: f64,
-    },
-    /// Shear between two plates (`loading::shear`): the bottom plate is fixed; the top plate is
-    /// held at a constant normal force by a servo and, once that force is first reached, moves
-    /// sideways (+x) at `shear_speed`. The servo sets the top plate's normal speed towards the
-    /// body to `servo_speed·(F_set − F)/F_set`, clamped to `±servo_speed`, from the normal force
-    /// `F` of the last step: the force error relaxes with the time constant
-    /// `F_set/(k·servo_speed)`, `k` the stiffness of the body and contacts between the plates.
-    /// The measured force is the shear force on the top plate, its displacement the sideways
-    /// travel.
-    Shear {
-        /// Normal (confining) force on the top plate (N per m of thickness).
-        normal_force: f64,
-        /// Sideways speed of the top plate (m/s).
-        shear_speed: f64,
-        /// The servo's largest normal speed (m/s, default 1: the Brazilian test's plate speed).
-        #[serde(default = "default_servo_speed")]
-        servo_speed: f64,
-    },
-}
-
-/// An impact's default quiet time before the fragments count as separated (wave transit times).
-fn default_settle_transits() -> f64 {
-    5.0
-}
-
-/// The shear test's default servo speed (m/s).
-fn default_servo_speed() -> f64 {
-    1.0
-}
-
-impl Loading {
-    /// The loading's name in outputs (`brazilian`, `tension`, `pulse`, `impact`, `shear`).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Loading::Brazilian { .. } => "brazilian",
-            Loading::Tension { .. } => "tension",
-            Loading::Pulse { .. } => "pulse",
-            Loading::Impact { .. } => "impact",
-            Loading::Shear { .. } => "shear",
-        }
-    }
-    /// The speed a study sweeps and a results row reports (m/s): the plate speed of a Brazilian
-    /// test, the grip speed of a tension test, the impact speed, the shear speed.
-    pub fn speed(&self) -> Option<f64> {
-        match *self {
-            Loading::Brazilian { plate_speed, .. } => Some(plate_speed),
-            Loading::Tension { grip_speed, .. } => Some(grip_speed),
-            Loading::Impact { speed, .. } => Some(speed),
-            Loading::Shear { shear_speed, .. } => Some(shear_speed),
-            Loading::Pulse { .. } => None,
-        }
-    }
-    /// Whether the generic `stop.force_below_peak_fraction` check applies. An impact's force drops
-    /// to zero at every rebound whether or not the particle broke, so it ends on separation
-    /// instead; a shear test applies the fraction itself, to the shear force once shearing has
-    /// started and bonds have broken since (its confinement may break a few at the contacts
-    /// while the shear force is still nil).
-    pub fn ends_on_force_drop(&self) -> bool {
-        !matches!(self, Loading::Impact { .. } | Loading::Shear { .. })
-    }
-}
-
-/// How a Brazilian test's top plate approaches the load at which bonds start to break.
-///
-/// The elastic part of the test holds no information but costs most of the steps at a
-/// quasi-static speed. `Fast` crosses it quickly and slows down to `plate_speed` as soon as the
-/// first bond breaks, with smooth (half-cosine) speed changes so the plate sends no shock into
-/// the particle.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum Approach {
-    /// `plate_speed` from the first step (the reference: what the verification cases use).
-    #[default]
-    Constant,
-    /// Accelerate from rest to `speed` over `ramp` transit times, hold it until the first bond
-    /// breaks (or the force reaches `slow_at_load` of the defect-free estimate), then slow down
-    /// to `plate_speed` over `ramp` transit times.
-    Fast {
-        /// Approach speed (m/s), at least `plate_speed`.
-        speed: f64,
-        /// Duration of each speed change, in transit times `D/c` of the plane-stress wave
-        /// (default 5: between two and three periods of the disk's lowest mode,
-        /// `2D/c_bar`).
-        #[serde(default = "default_ramp_transits")]
-        ramp: f64,
-        /// Slow down also once the plate force reaches this fraction of the estimated splitting
-        /// load of the defect-free disk, `0.72·E·s0·D` (default 0.5): a disk without defects
-        /// breaks its first bond only at its peak.
-        #[serde(default = "default_slow_at_load")]
-        slow_at_load: f64,
-        /// Slow down at the first broken bond (default true). `false` keeps the approach speed
-        /// until the force reaches `slow_at_load`, whatever breaks before (README § Fewer steps
-        /// measures what that costs).
-        #[serde(default = "default_on_first_break")]
-        on_first_break: bool,
-        /// Closing speed (m/s) from the first broken bond until the breaking turns intense
-        /// (`intense`), then `plate_speed`; default `None`: `plate_speed` from the first broken
-        /// bond. Defective disks break bonds at their defects long before the peak, in a slow
-        /// stable growth that does not need the final speed (README § Fewer steps).
-        #[serde(default)]
-        between: Option<f64>,
-        /// With `between`: the bonds broken within one transit time `D/c`, as a fraction of
-        /// those a crack across the diameter cuts, that slow the plates down to `plate_speed`
-        /// for good (default 0.015: at 2 m/s the sparse breaking at defects stays under about
-        /// 1% per transit, the growth that leads to the peak runs at 1.5–5%, a running crack
-        /// at over 30%; README § Fewer steps measures 0.04 and 0.025 too).
-        #[serde(default = "default_intense")]
-        intense: f64,
-        /// With `between`: the fraction of the defect-free splitting load estimate at which the
-        /// plates slow down to `plate_speed` for good even without intense breaking (default
-        /// 0.75: the defect-free disk's peak is at 0.89 of the estimate at 256 nodes per
-        /// diameter and 0.98 at 128).
-        #[serde(default = "default_final_at_load")]
-        final_at_load: f64,
-    },
-}
-
-fn default_ramp_transits() -> f64 {
-    5.0
-}
-
-impl Approach {
-    /// `Fast` at `speed` with `ramp` transit times and every other field at its default: two
-    /// stages, slowing down to the plate speed at the first broken bond or half the splitting
-    /// estimate.
-    pub fn fast(speed: f64, ramp: f64) -> Approach {
-        Approach::Fast {
-            speed,
-            ramp,
-            slow_at_load: default_slow_at_load(),
-            on_first_break: default_on_first_break(),
-            between: None,
-            intense: default_intense(),
-            final_at_load: default_final_at_load(),
-        }
-    }
-}
-
-fn default_final_at_load() -> f64 {
-    0.75
-}
-
-fn default_intense() -> f64 {
-    0.015
-}
-
-fn default_slow_at_load() -> f64 {
-    0.5
-}
-
-fn default_on_first_break() -> bool {
-    true
-}
-
 /// Penalty contact with regularized Coulomb friction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -718,8 +456,10 @@ pub struct StopSpec {
     /// End once the loading's displacement reaches this (m): the measured plate's travel (Brazilian),
     /// the grip travel (tension), the centre of mass's travel towards the wall (impact), the top
     /// plate's sideways travel (shear). `None` disables it (default).
-    #[serde(default)]
-    pub max_plate_travel: Option<f64>,
+    /// (Named `max_plate_travel` until 2026-12-17, when it was the plates' alone; the old name
+    /// still reads.)
+    #[serde(default, alias = "max_plate_travel")]
+    pub max_travel: Option<f64>,
     /// Hard cap on the step count (default 200 000).
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
@@ -736,7 +476,7 @@ impl Default for StopSpec {
     fn default() -> Self {
         Self {
             force_below_peak_fraction: default_force_drop(),
-            max_plate_travel: None,
+            max_travel: None,
             max_steps: default_max_steps(),
         }
     }

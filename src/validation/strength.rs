@@ -4,6 +4,7 @@
 //! defective sample (`brazilian_defects.ron`) and under the defect-free disk. Runs are shared
 //! between the cases through [`Runs`] (the same scene runs once).
 
+use crate::scene::BrazilianSpec;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -127,7 +128,7 @@ pub fn run_brazilian(scene: &Scene) -> RunOutcome {
     let _ = std::fs::remove_file(&tmp);
     RunOutcome {
         peak_force: r.peak_force,
-        strength: r.tensile_strength,
+        strength: crate::loading::brazilian::tensile_strength(r.peak_force, scene.body.size()),
         steps: r.steps,
         wall_seconds: start.elapsed().as_secs_f64(),
         end_reason: reason.as_str(),
@@ -202,18 +203,18 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
         "Quasi-static loading: peak force vs plate speed and damping",
         &["scenes/verification/brazilian_intact.ron"],
     );
-    let Loading::Brazilian {
+    let Loading::Brazilian(BrazilianSpec {
         plate_speed,
         approach,
-    } = base.loading
+    }) = base.loading
     else {
         panic!("a Brazilian scene")
     };
     let mut slow = base.clone();
-    slow.loading = Loading::Brazilian {
+    slow.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.5 * plate_speed,
         approach,
-    };
+    });
     let mut damped = base.clone();
     damped.damping.ratio *= 2.0;
     let a = runs.get(base);
