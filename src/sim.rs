@@ -199,7 +199,12 @@ impl Sim {
 
     /// Results of the test so far (peak force, strength, fragments, fields).
     pub fn results(&self) -> TestResults {
-        analysis::results(&self.world, self.body, self.scene.output.damage_threshold)
+        analysis::results(
+            &self.world,
+            self.body,
+            self.scene.output.damage_threshold,
+            self.scene.output.min_fragment_nodes,
+        )
     }
 
     /// A hash of every node position and bond state bit: equal hashes mean (with overwhelming

@@ -26,6 +26,39 @@ impl Fragments {
             .map(|&s| s as f64 / self.node_count as f64)
             .collect()
     }
+    /// The fragments of at least `min_nodes` nodes; the nodes of the smaller ones become
+    /// unlabelled (`-1`), like crack nodes. Labels keep their order.
+    pub fn at_least(self, min_nodes: usize) -> Fragments {
+        if min_nodes <= 1 {
+            return self;
+        }
+        let mut new_id = vec![-1i32; self.sizes.len()];
+        let mut sizes = Vec::new();
+        for (id, &s) in self.sizes.iter().enumerate() {
+            if s >= min_nodes {
+                new_id[id] = sizes.len() as i32;
+                sizes.push(s);
+            }
+        }
+        let label = self
+            .label
+            .iter()
+            .map(|&l| if l < 0 { -1 } else { new_id[l as usize] })
+            .collect();
+        Fragments {
+            label,
+            sizes,
+            node_count: self.node_count,
+        }
+    }
+    /// The fines: the part of the particle's area in no fragment (crack nodes, and the sets
+    /// dropped by [`Fragments::at_least`]), `1 − Σ fragment areas / A`.
+    pub fn fines_fraction(&self) -> f64 {
+        if self.node_count == 0 {
+            return 0.0;
+        }
+        1.0 - self.sizes.iter().sum::<usize>() as f64 / self.node_count as f64
+    }
     /// Mean fragment area over the particle area (0 with no fragment).
     pub fn mean_area_ratio(&self) -> f64 {
         if self.sizes.is_empty() {
@@ -96,6 +129,33 @@ mod tests {
         assert!((f.mean_area_ratio() - 0.4).abs() < 1e-12);
         // Raising the threshold above every damage heals the crack: one fragment.
         assert_eq!(flood_fill(&lattice, &damage, 0.6).count(), 1);
+    }
+
+    #[test]
+    fn small_sets_join_the_fines() {
+        // A 5×5 square cut by a damaged column (5 crack nodes) into two 10-node halves, and a
+        // single loose node cut off the right half's corner by damaging its two neighbours.
+        let cells: Vec<[i32; 2]> = (0..5).flat_map(|j| (0..5).map(move |i| [i, j])).collect();
+        let lattice = lattice_from_cells(LatticeKind::Square, cells.clone(), 1.0);
+        let damage: Vec<f64> = cells
+            .iter()
+            .map(|c| match (c[0], c[1]) {
+                (2, _) | (3, 4) | (4, 3) => 0.5,
+                _ => 0.1,
+            })
+            .collect();
+        let all = flood_fill(&lattice, &damage, 0.3);
+        assert_eq!(all.sizes, vec![10, 7, 1]);
+        // Crack nodes only: 7 of 25.
+        assert!((all.fines_fraction() - 7.0 / 25.0).abs() < 1e-12);
+        let big = all.clone().at_least(2);
+        assert_eq!(big.sizes, vec![10, 7]);
+        assert!((big.fines_fraction() - 8.0 / 25.0).abs() < 1e-12);
+        // The loose node is unlabelled now, the others keep their fragments.
+        let corner = cells.iter().position(|&c| c == [4, 4]).unwrap();
+        assert_eq!((all.label[corner], big.label[corner]), (2, -1));
+        assert_eq!(big.label[0], 0);
+        assert_eq!(all.clone().at_least(1), all);
     }
 
     #[test]

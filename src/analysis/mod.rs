@@ -60,8 +60,14 @@ impl TestResults {
 }
 
 /// Gathers the results of the body `body` of `world` in its current state; fragments are the
-/// regions separated by nodes of damage above `damage_threshold`.
-pub fn results(world: &World, body: Entity, damage_threshold: f64) -> TestResults {
+/// regions of at least `min_fragment_nodes` nodes separated by nodes of damage above
+/// `damage_threshold`.
+pub fn results(
+    world: &World,
+    body: Entity,
+    damage_threshold: f64,
+    min_fragment_nodes: usize,
+) -> TestResults {
     let b = world.entity(body);
     let nodes = b.get::<Nodes>().expect("the body has nodes");
     let bonds = b.get::<Bonds>().expect("the body has bonds");
@@ -70,7 +76,7 @@ pub fn results(world: &World, body: Entity, damage_threshold: f64) -> TestResult
     let recorder = world.resource::<Recorder>();
     let status = world.resource::<Status>();
     let damage = bonds.damage();
-    let fragments = flood_fill(lattice, &damage, damage_threshold);
+    let fragments = flood_fill(lattice, &damage, damage_threshold).at_least(min_fragment_nodes);
     let (mut total, mut inside) = (0, 0);
     if let Some(mut q) = world.try_query::<&Defect>() {
         for d in q.iter(world) {

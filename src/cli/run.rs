@@ -271,6 +271,10 @@ fn print_results(
         summary.damage_threshold,
         summary.mean_fragment_area_ratio
     );
+    println!(
+        "fines             {:.4} of the area (crack nodes and sets under {} node(s))",
+        summary.fines_fraction, summary.min_fragment_nodes
+    );
     println!("broken bonds      {}", r.broken_bonds);
     for (name, value) in &summary.loading_results {
         println!("{name:<26} {value:.6e}");

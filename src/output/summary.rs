@@ -46,6 +46,11 @@ pub struct Summary {
     pub mean_fragment_area_ratio: f64,
     /// Fragment areas over the particle area, largest first.
     pub fragment_area_ratios: Vec<f64>,
+    /// The smallest set of intact nodes counted as a fragment (`output.min_fragment_nodes`).
+    pub min_fragment_nodes: usize,
+    /// The fines: the part of the particle's area in no fragment (crack nodes, and sets smaller
+    /// than `min_fragment_nodes`).
+    pub fines_fraction: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step of the first bond failure.
@@ -112,6 +117,8 @@ impl Summary {
             damage_threshold: sim.scene().output.damage_threshold,
             mean_fragment_area_ratio: r.mean_fragment_area_ratio(),
             fragment_area_ratios: ratios,
+            min_fragment_nodes: sim.scene().output.min_fragment_nodes,
+            fines_fraction: r.fragments.fines_fraction(),
             broken_bonds: r.broken_bonds,
             first_break_step: r.first_break.map(|f| f.0),
             first_break_over_radius: r

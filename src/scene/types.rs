@@ -495,6 +495,14 @@ pub struct OutputSpec {
     /// Damage threshold `T` of the fragment flood fill (default 0.3).
     #[serde(default = "default_threshold")]
     pub damage_threshold: f64,
+    /// The smallest connected set of intact nodes that counts as a fragment (default 1: every
+    /// set, single nodes included). Smaller sets join the fines with the crack nodes.
+    #[serde(default = "default_min_fragment_nodes")]
+    pub min_fragment_nodes: usize,
+}
+
+fn default_min_fragment_nodes() -> usize {
+    1
 }
 
 fn default_record_every() -> u64 {
@@ -510,6 +518,7 @@ impl Default for OutputSpec {
             record_every: default_record_every(),
             snapshot_every: None,
             damage_threshold: default_threshold(),
+            min_fragment_nodes: default_min_fragment_nodes(),
         }
     }
 }

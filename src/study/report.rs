@@ -61,6 +61,9 @@ pub struct FragmentSizes {
     pub max: f64,
     /// Fraction of fragments that are a single node.
     pub single_node_fraction: f64,
+    /// Mean over the tests of the fines: the part of the particle's area in no fragment (crack
+    /// nodes and sets under the scene's `min_fragment_nodes`).
+    pub fines_fraction: f64,
 }
 
 /// The fits of one point.
@@ -236,17 +239,19 @@ fn damage_analysis(m: &Merged, thresholds: &[f64], t_scene: f64) -> BTreeMap<Tes
         .collect();
     keys.par_iter()
         .filter_map(|(key, path)| {
-            let kind = match key {
-                TestKey::Sample { point, .. } => m.plan.points[*point].scene.body.lattice(),
-                TestKey::Reference(r) => m.plan.references[*r].body.lattice(),
+            let scene = match key {
+                TestKey::Sample { point, .. } => &m.plan.points[*point].scene,
+                TestKey::Reference(r) => &m.plan.references[*r],
             };
+            let kind = scene.body.lattice();
+            let min_nodes = scene.output.min_fragment_nodes;
             let field = DamageField::read_png(path, kind).ok()?;
             let d = field.damage();
             let counts = thresholds
                 .iter()
                 .map(|&t| flood_fill(&field.lattice, &d, t).count())
                 .collect();
-            let f = flood_fill(&field.lattice, &d, t_scene);
+            let f = flood_fill(&field.lattice, &d, t_scene).at_least(min_nodes);
             Some((
                 *key,
                 Damage {
@@ -367,6 +372,12 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 p90: stats::quantile(&sizes, 0.9),
                 max: sizes.iter().copied().fold(0.0, f64::max),
                 single_node_fraction: singles as f64 / sizes.len() as f64,
+                fines_fraction: stats::mean(
+                    &with_damage
+                        .iter()
+                        .map(|d| 1.0 - d.sizes.iter().sum::<usize>() as f64 / d.node_count as f64)
+                        .collect::<Vec<_>>(),
+                ),
             });
             pooled.insert(p.index, sizes);
             PointFit {
@@ -973,15 +984,18 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
     let _ = writeln!(s, "## Summary per point\n");
     let _ = writeln!(
         s,
-        "| point | N ok | failed | without defects | mean σ_t/σ_th ± s.e. | m (regression) [95% bootstrap] | σ_w (regression) | m (MLE) [95% bootstrap] | σ_w (MLE) [95%] | mean fragments | mean fragment area / A | defects in disk | defects cracked |"
+        "| point | N ok | failed | without defects | mean σ_t/σ_th ± s.e. | m (regression) [95% bootstrap] | σ_w (regression) | m (MLE) [95% bootstrap] | σ_w (MLE) [95%] | mean fragments | mean fragment area / A | fines | defects in disk | defects cracked |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for p in &fits.points {
         let reg = p.weibull_regression.as_ref();
         let mle = p.weibull_mle.as_ref();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {:.4} ± {:.4} | {} | {} | {} | {} | {:.2} | {:.4} ± {:.4} | {:.1} | {:.1} |",
+            "| {} | {} | {} | {} | {:.4} ± {:.4} | {} | {} | {} | {} | {:.2} | {:.4} ± {:.4} | {} | {:.1} | {:.1} |",
             p.label,
             p.tests_ok,
             p.tests_failed,
@@ -1007,6 +1021,9 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
             p.mean_fragment_count,
             p.mean_fragment_area_ratio,
             p.sem_fragment_area_ratio,
+            p.fragment_sizes
+                .as_ref()
+                .map_or("–".into(), |f| format!("{:.4}", f.fines_fraction)),
             p.mean_defects_in_disk,
             p.mean_defects_cracked,
         );
