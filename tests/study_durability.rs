@@ -112,6 +112,12 @@ fn next(state: &mut u64) -> u64 {
 fn kills_at_random_moments_lose_no_test_and_run_none_twice() {
     let whole = uninterrupted("kills-whole");
     let dir = tmp("kills");
+    // The kill moments span the time a whole run takes here and now (measured on the binary,
+    // start-up included), so that kills land mid-study on a loaded machine too.
+    let start = Instant::now();
+    let probe = tmp("kills-timing");
+    assert!(spawn_study(&probe).wait().unwrap().success());
+    let span_ms = (start.elapsed().as_millis() as u64).max(100);
     let mut rng = 0x9e37_79b9_7f4a_7c15u64;
     let (mut kills, mut attempts, mut most_rows) = (0, 0, 0);
     // SIGKILL at a random moment of a (two tests at a time) run, until six kills landed in a
@@ -119,7 +125,7 @@ fn kills_at_random_moments_lose_no_test_and_run_none_twice() {
     while kills < 6 && attempts < 30 {
         attempts += 1;
         let mut child = spawn_study(&dir);
-        let delay = Duration::from_millis(20 + next(&mut rng) % 700);
+        let delay = Duration::from_millis(span_ms / 20 + next(&mut rng) % (span_ms * 9 / 10));
         std::thread::sleep(delay);
         let running = child.try_wait().unwrap().is_none();
         child.kill().unwrap(); // SIGKILL
