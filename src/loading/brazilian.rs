@@ -15,7 +15,7 @@ use crate::schedule::{LoadingRecord, SimBuilder, SimPlugin};
 /// Largest share of the estimated plate travel to the peak that the fast approach's slow-down
 /// may cover: beyond it the disk fails while the plates are still fast (measured: an 8 m/s
 /// approach at 48 nodes per diameter, whose slow-down covers about the whole travel, peaks 6%
-/// high; README § Fewer steps).
+/// high; docs/LOADING.md § Fewer steps).
 const MAX_SLOW_DOWN_SHARE: f64 = 0.25;
 
 /// Diametral compression between two rigid horizontal plates closing at `plate_speed`, each
@@ -192,21 +192,21 @@ pub enum Approach {
         #[serde(default = "default_slow_at_load")]
         slow_at_load: f64,
         /// Slow down at the first broken bond (default true). `false` keeps the approach speed
-        /// until the force reaches `slow_at_load`, whatever breaks before (README § Fewer steps
+        /// until the force reaches `slow_at_load`, whatever breaks before (docs/LOADING.md § Fewer steps
         /// measures what that costs).
         #[serde(default = "default_on_first_break")]
         on_first_break: bool,
         /// Closing speed (m/s) from the first broken bond until the breaking turns intense
         /// (`intense`), then `plate_speed`; default `None`: `plate_speed` from the first broken
         /// bond. Defective disks break bonds at their defects long before the peak, in a slow
-        /// stable growth that does not need the final speed (README § Fewer steps).
+        /// stable growth that does not need the final speed (docs/LOADING.md § Fewer steps).
         #[serde(default)]
         between: Option<f64>,
         /// With `between`: the bonds broken within one transit time `D/c`, as a fraction of
         /// those a crack across the diameter cuts, that slow the plates down to `plate_speed`
         /// for good (default 0.015: at 2 m/s the sparse breaking at defects stays under about
         /// 1% per transit, the growth that leads to the peak runs at 1.5–5%, a running crack
-        /// at over 30%; README § Fewer steps measures 0.04 and 0.025 too).
+        /// at over 30%; docs/LOADING.md § Fewer steps measures 0.04 and 0.025 too).
         #[serde(default = "default_intense")]
         intense: f64,
         /// With `between`: the fraction of the defect-free splitting load estimate at which the

@@ -37,7 +37,7 @@ pub const DEFECT_FREE_PEAK: f64 = 0.89;
 /// Strength of a defective disk over the defect-free one's (the reference population at
 /// D/D0 = 1–8: 0.72–0.57, docs/study-256; the default sample: 0.62).
 pub const DEFECTIVE_STRENGTH: f64 = 0.6;
-/// Force of the first broken bond of a defective disk over its peak (README § Fewer steps:
+/// Force of the first broken bond of a defective disk over its peak (docs/LOADING.md § Fewer steps:
 /// about 0.4; 0.29 in the default run).
 pub const FIRST_BREAK: f64 = 0.4;
 /// Force from which a defective disk breaks bonds intensely, over its peak (0.76 in the

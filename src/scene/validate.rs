@@ -259,7 +259,7 @@ impl Scene {
         non_negative("contact.viscosity", self.contact.viscosity)?;
         let kt = self.contact.tangential_stiffness;
         // The stable step bounds a contact's stiffness by the normal spring's: a tangential spring
-        // stiffer than it would raise the highest frequency past the bound (README § Contact).
+        // stiffer than it would raise the highest frequency past the bound (docs/LOADING.md § Contact).
         if !(kt.is_finite() && kt > 0.0 && kt <= 1.0) {
             return Err(bad(
                 "contact.tangential_stiffness",
