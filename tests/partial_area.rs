@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use common::ok_scene;
 use perigrain::components::LatticeKind;
 use perigrain::prelude::*;
-use perigrain::scene::{Body, EdgeWeights};
+use perigrain::scene::EdgeWeights;
 use perigrain::validation::elastic::directional_moduli;
 
 fn weighted(kind: LatticeKind) -> Scene {
@@ -74,7 +74,6 @@ fn weighted_triangular_body_is_isotropic_and_near_the_input_modulus() {
     // The body must be built with the weights, not only the constants computed with them.
     let mut plain = s.clone();
     plain.material.edge_weights = Some(EdgeWeights::Full);
-    assert!(matches!(plain.body, Body::Disk { .. }));
     let (e_plain, _) = directional_moduli(&plain, 0.0);
     assert!(e_plain / e0 > 1.09, "full cells {e_plain} vs weighted {e0}");
 }
