@@ -132,6 +132,16 @@ pub struct Recorder {
     pub last_force: Real,
     /// Measured plate travel at the last step (m).
     pub last_displacement: Real,
+    /// Work done on the body by the loaders so far (J per unit thickness), where the loading
+    /// measures it ([`Recorder::add_power`]): `None` where it does not.
+    #[serde(default)]
+    pub work: Option<Real>,
+    /// [`Self::work`] at the step of the peak force.
+    #[serde(default)]
+    pub work_at_peak: Option<Real>,
+    /// The loaders' power at the last step (W per unit thickness): the trapezoid's other end.
+    #[serde(default)]
+    pub last_power: Real,
 }
 
 impl Recorder {
@@ -150,6 +160,15 @@ impl Recorder {
         });
     }
 
+    /// Adds the step's work from the loaders' power on the body at its end (`power`, W per unit
+    /// thickness) by the trapezoid rule over the step `dt`. Called by the active loading's
+    /// recorder before [`Self::record_sample`], so the work at the peak is the peak step's.
+    pub fn add_power(&mut self, power: Real, dt: Real) {
+        let work = self.work.unwrap_or(0.0) + 0.5 * (self.last_power + power) * dt;
+        self.work = Some(work);
+        self.last_power = power;
+    }
+
     /// [`Self::record`], with the tangential forces of a measured plate.
     pub fn record_sample(&mut self, sample: ForceSample) {
         self.last_force = sample.force;
@@ -158,6 +177,7 @@ impl Recorder {
             self.peak_force = sample.force;
             self.peak_displacement = sample.displacement;
             self.peak_step = sample.step;
+            self.work_at_peak = self.work;
         }
         if sample.step.is_multiple_of(self.every) {
             self.samples.push(sample);

@@ -199,12 +199,20 @@ impl Sim {
 
     /// Results of the test so far (peak force, strength, fragments, fields).
     pub fn results(&self) -> TestResults {
-        analysis::results(
+        let mut r = analysis::results(
             &self.world,
             self.body,
             self.scene.output.damage_threshold,
             self.scene.output.min_fragment_nodes,
-        )
+        );
+        let d = &self.derived;
+        r.crack_length = r.broken_bonds as f64
+            / analysis::bonds_cut_per_length(d.lattice, &d.stencil, d.spacing);
+        if let Some(e) = self.scene.loading.spec().input_energy(&self.world) {
+            r.energy_to_peak = Some(e);
+            r.energy_total = Some(e);
+        }
+        r
     }
 
     /// A hash of every node position and bond state bit: equal hashes mean (with overwhelming

@@ -70,6 +70,21 @@ fn tiny_study_runs_end_to_end_and_reruns_nothing() {
         assert_eq!(r.sigma_t_over_sigma_th, r.sigma_t / r.sigma_th);
         assert!(r.fragment_count >= 1);
         assert!(dir.join(study::runner::damage_path(r.key())).is_file());
+        // The comminution columns: energies that grow to the end, specific = per mass, a
+        // t_n family that falls with n towards the fines, and a crack at least a diameter long.
+        assert!(
+            r.energy_to_peak > 0.0 && r.energy_total >= r.energy_to_peak,
+            "{r:?}"
+        );
+        assert_eq!(r.specific_energy_to_peak, r.energy_to_peak / r.mass);
+        assert_eq!(r.specific_energy_total, r.energy_total / r.mass);
+        let t = [r.t2, r.t4, r.t10, r.t25, r.t50, r.t75];
+        assert!(
+            t.windows(2).all(|w| w[0] >= w[1]) && r.t75 >= r.fines_fraction,
+            "{t:?}"
+        );
+        assert!(r.t2 <= 1.0 && r.fines_fraction > 0.0);
+        assert!(r.crack_length_over_d > 0.5, "{}", r.crack_length_over_d);
     }
     let fits: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("fits.json")).unwrap()).unwrap();

@@ -59,6 +59,18 @@ impl Fragments {
         }
         1.0 - self.sizes.iter().sum::<usize>() as f64 / self.node_count as f64
     }
+    /// The mass fraction of the particle finer than `ratio` of its size: the fines, and every
+    /// fragment whose equivalent diameter `sqrt(4A/π)` is below `ratio·D` (for a disk of
+    /// diameter `D`, a fragment of area ratio `a` has `d/D = sqrt(a)`). `t_n` is
+    /// `finer_than(1/n)`.
+    pub fn finer_than(&self, ratio: f64) -> f64 {
+        if self.node_count == 0 {
+            return 0.0;
+        }
+        let cut = ratio * ratio * self.node_count as f64;
+        let finer: usize = self.sizes.iter().filter(|&&s| (s as f64) < cut).sum();
+        self.fines_fraction() + finer as f64 / self.node_count as f64
+    }
     /// Mean fragment area over the particle area (0 with no fragment).
     pub fn mean_area_ratio(&self) -> f64 {
         if self.sizes.is_empty() {
@@ -129,6 +141,26 @@ mod tests {
         assert!((f.mean_area_ratio() - 0.4).abs() < 1e-12);
         // Raising the threshold above every damage heals the crack: one fragment.
         assert_eq!(flood_fill(&lattice, &damage, 0.6).count(), 1);
+    }
+
+    #[test]
+    fn t_n_counts_the_fines_and_the_fragments_below_the_size() {
+        // 1000 nodes: 101 of crack (fines), fragments of 600, 240, 50 and 9 nodes, whose
+        // equivalent diameters over D are sqrt(0.6) = 0.77, 0.49, 0.22 and 0.095.
+        let f = Fragments {
+            label: Vec::new(),
+            sizes: vec![600, 240, 50, 9],
+            node_count: 1000,
+        };
+        assert!((f.fines_fraction() - 0.101).abs() < 1e-12);
+        assert!((f.finer_than(0.5) - 0.4).abs() < 1e-12, "t2");
+        assert!((f.finer_than(0.25) - 0.16).abs() < 1e-12, "t4");
+        assert!((f.finer_than(0.1) - 0.11).abs() < 1e-12, "t10");
+        assert!((f.finer_than(0.05) - 0.101).abs() < 1e-12, "t20: the fines alone");
+        assert!(
+            (f.finer_than(1.0) - 1.0).abs() < 1e-12,
+            "everything is finer than D"
+        );
     }
 
     #[test]

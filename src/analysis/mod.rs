@@ -1,10 +1,12 @@
 //! Analyses of a finished (or paused) test: pure functions on the state, plus [`results`], which
 //! gathers what a run reports.
 
+mod crack;
 mod energy;
 mod fragments;
 mod stress;
 
+pub use crack::bonds_cut_per_length;
 pub use energy::{kinetic_energy, strain_energy};
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
@@ -50,12 +52,39 @@ pub struct TestResults {
     pub end_reason: Option<EndReason>,
     /// Details of a numerical failure.
     pub failure: Option<String>,
+    /// Mass of the body (kg per unit thickness).
+    pub mass: f64,
+    /// Energy given to the body up to the peak force (J per unit thickness): the loaders' work
+    /// where the loading measures it, the impact energy of an impact; `None` otherwise.
+    pub energy_to_peak: Option<f64>,
+    /// The same up to the end of the test.
+    pub energy_total: Option<f64>,
+    /// Length of crack the broken bonds stand for (m): broken bonds over the bonds a straight
+    /// cut of unit length crosses, averaged over directions ([`bonds_cut_per_length`]). `NaN`
+    /// until [`crate::sim::Sim::results`] fills it in.
+    pub crack_length: f64,
 }
+
+/// The sizes of the `t_n` family: `t_n` is the mass fraction finer than `1/n` of the original
+/// size.
+pub const T_N: [u32; 6] = [2, 4, 10, 25, 50, 75];
 
 impl TestResults {
     /// Mean fragment area over the particle area (0 if there is no fragment).
     pub fn mean_fragment_area_ratio(&self) -> f64 {
         self.fragments.mean_area_ratio()
+    }
+    /// `t_n` for each `n` of [`T_N`].
+    pub fn t_n(&self) -> [f64; 6] {
+        T_N.map(|n| self.fragments.finer_than(1.0 / f64::from(n)))
+    }
+    /// [`Self::energy_to_peak`] per unit mass (J/kg).
+    pub fn specific_energy_to_peak(&self) -> Option<f64> {
+        self.energy_to_peak.map(|e| e / self.mass)
+    }
+    /// [`Self::energy_total`] per unit mass (J/kg).
+    pub fn specific_energy_total(&self) -> Option<f64> {
+        self.energy_total.map(|e| e / self.mass)
     }
 }
 
@@ -102,5 +131,9 @@ pub fn results(
         stress: virial_stress(&nodes.pos, bonds, particle.spacing * particle.spacing),
         end_reason: status.ended,
         failure: status.failure.clone(),
+        mass: nodes.mass.iter().sum(),
+        energy_to_peak: recorder.work_at_peak,
+        energy_total: recorder.work,
+        crack_length: f64::NAN,
     }
 }

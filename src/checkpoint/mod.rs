@@ -31,7 +31,7 @@ pub const MAGIC: [u8; 8] = *b"PGCKPT\r\n";
 /// 4: the tangential contact springs ([`crate::components::ContactSlip`], the energy ledger's
 /// copy) and the tangential columns of the force samples. 5: the loading's state as the named
 /// parts its plugin registers ([`crate::saved_state::SavedParts`]) instead of fixed fields.
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// What a checkpoint says about itself.

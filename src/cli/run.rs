@@ -275,7 +275,22 @@ fn print_results(
         "fines             {:.4} of the area (crack nodes and sets under {} node(s))",
         summary.fines_fraction, summary.min_fragment_nodes
     );
-    println!("broken bonds      {}", r.broken_bonds);
+    println!(
+        "t10               {:.4} (mass finer than D/10; t2 {:.4}, t75 {:.4})",
+        summary.t_n["t10"], summary.t_n["t2"], summary.t_n["t75"]
+    );
+    if let (Some(peak), Some(total)) = (summary.energy_to_peak, summary.energy_total) {
+        println!(
+            "energy            {peak:.4e} J/m to the peak, {total:.4e} J/m in all ({:.4e} and {:.4e} J/kg, mass {:.4e} kg/m)",
+            peak / summary.mass,
+            total / summary.mass,
+            summary.mass
+        );
+    }
+    println!(
+        "broken bonds      {} (a crack of {:.2} D)",
+        r.broken_bonds, summary.crack_length_over_d
+    );
     for (name, value) in &summary.loading_results {
         println!("{name:<26} {value:.6e}");
     }

@@ -333,16 +333,19 @@ impl SpeedProgram {
 }
 
 /// Records the measured plate's normal force, the other plates' as the reaction, and the plates'
-/// closing (the sum of every plate's travel along its normal) every step, so the peak is exact.
+/// closing (the sum of every plate's travel along its normal) every step, so the peak is exact;
+/// and the plates' work on the body, from their power `Σ F_n·(v·n)` (each plate moves along its
+/// normal, so the tangential forces do no work on the body through it).
 pub fn record_plates(
     clock: Res<Clock>,
     mut recorder: ResMut<Recorder>,
     plates: Query<(&Plate, &PlateForce, Has<Measured>)>,
 ) {
     let (mut force, mut reaction, mut travel) = (0.0, 0.0, 0.0);
-    let (mut tangential, mut tangential_abs) = (0.0, 0.0);
+    let (mut tangential, mut tangential_abs, mut power) = (0.0, 0.0, 0.0);
     for (plate, f, measured) in &plates {
         travel += plate.travel();
+        power += f.normal * plate.velocity.dot(plate.normal);
         if measured {
             force += f.normal;
             tangential += f.tangential;
@@ -351,6 +354,7 @@ pub fn record_plates(
             reaction += f.normal;
         }
     }
+    recorder.add_power(power, clock.dt);
     recorder.record_sample(ForceSample {
         step: clock.step,
         time: clock.time,

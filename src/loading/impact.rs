@@ -131,6 +131,11 @@ impl LoadingSpec for ImpactSpec {
         );
     }
 
+    fn input_energy(&self, world: &World) -> Option<Real> {
+        let mut walls = world.try_query::<&ImpactWall>()?;
+        walls.iter(world).next().map(|w| w.initial_kinetic)
+    }
+
     fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
         summary(world)
     }

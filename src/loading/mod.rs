@@ -166,6 +166,13 @@ pub trait LoadingSpec {
     fn force_columns(&self) -> &'static [&'static str] {
         &FORCE_COLUMNS[..5]
     }
+    /// The energy the loading gives the body at the start (J per unit thickness), for loadings
+    /// that do not work on it step by step: an impact's kinetic energy. `None` where the
+    /// loaders' work is measured as the test runs ([`crate::resources::Recorder::add_power`]).
+    fn input_energy(&self, world: &World) -> Option<Real> {
+        let _ = world;
+        None
+    }
     /// The loading's own figures for `summary.json` (its `loading_results` object).
     fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
         let _ = world;

@@ -51,6 +51,23 @@ pub struct Summary {
     /// The fines: the part of the particle's area in no fragment (crack nodes, and sets smaller
     /// than `min_fragment_nodes`).
     pub fines_fraction: f64,
+    /// `t_n` for n = 2, 4, 10, 25, 50, 75: the mass fraction finer than `D/n` (the fines and the
+    /// fragments of equivalent diameter below `D/n`), keyed `t2`, `t4`, …
+    pub t_n: std::collections::BTreeMap<String, f64>,
+    /// Mass of the particle (kg per unit thickness: `ρ` times its area).
+    pub mass: f64,
+    /// Energy given to the particle up to the peak force (J per unit thickness): the plates'
+    /// work `∫F·du` in a Brazilian test, the impact energy of an impact; null where the loading
+    /// does not measure it.
+    pub energy_to_peak: Option<f64>,
+    /// The same up to the end of the test.
+    pub energy_total: Option<f64>,
+    /// `energy_to_peak / mass` (J/kg).
+    pub specific_energy_to_peak: Option<f64>,
+    /// `energy_total / mass` (J/kg).
+    pub specific_energy_total: Option<f64>,
+    /// Crack length the broken bonds stand for, over `D` (docs/MODEL.md §4).
+    pub crack_length_over_d: f64,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step of the first bond failure.
@@ -119,6 +136,17 @@ impl Summary {
             fragment_area_ratios: ratios,
             min_fragment_nodes: sim.scene().output.min_fragment_nodes,
             fines_fraction: r.fragments.fines_fraction(),
+            t_n: crate::analysis::T_N
+                .iter()
+                .zip(r.t_n())
+                .map(|(n, t)| (format!("t{n}"), t))
+                .collect(),
+            mass: r.mass,
+            energy_to_peak: r.energy_to_peak,
+            energy_total: r.energy_total,
+            specific_energy_to_peak: r.specific_energy_to_peak(),
+            specific_energy_total: r.specific_energy_total(),
+            crack_length_over_d: r.crack_length / sim.scene().body.size(),
             broken_bonds: r.broken_bonds,
             first_break_step: r.first_break.map(|f| f.0),
             first_break_over_radius: r

@@ -432,23 +432,10 @@ pub fn run_test(
         plate_speed,
         sample,
         seed: plan.seed(key),
-        defects_total: 0,
-        defects_in_disk: 0,
-        defects_cracked: 0,
-        peak_force: f64::NAN,
-        peak_displacement: f64::NAN,
-        sigma_t: f64::NAN,
         sigma_th,
-        sigma_t_over_sigma_th: f64::NAN,
-        fragment_count: 0,
-        mean_fragment_area_ratio: f64::NAN,
-        broken_bonds: 0,
-        steps: 0,
-        end_reason: String::new(),
         status: "failed".into(),
-        failure: String::new(),
-        wall_seconds: 0.0,
         threads,
+        ..TestRow::unmeasured()
     };
     let start = Instant::now();
     let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
@@ -487,6 +474,14 @@ pub fn run_test(
     row.fragment_count = r.fragments.count();
     row.mean_fragment_area_ratio = r.mean_fragment_area_ratio();
     row.broken_bonds = r.broken_bonds;
+    row.mass = r.mass;
+    row.energy_to_peak = r.energy_to_peak.unwrap_or(f64::NAN);
+    row.energy_total = r.energy_total.unwrap_or(f64::NAN);
+    row.specific_energy_to_peak = r.specific_energy_to_peak().unwrap_or(f64::NAN);
+    row.specific_energy_total = r.specific_energy_total().unwrap_or(f64::NAN);
+    row.fines_fraction = r.fragments.fines_fraction();
+    [row.t2, row.t4, row.t10, row.t25, row.t50, row.t75] = r.t_n();
+    row.crack_length_over_d = r.crack_length / sim.scene().body.size();
     row.steps = r.steps;
     row.end_reason = reason.as_str().into();
     match (&r.failure, reason) {

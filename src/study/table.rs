@@ -20,8 +20,9 @@ pub const REFERENCES_CSV: &str = "references.csv";
 pub const LOCK_FILE: &str = ".lock";
 
 /// One finished test. Floats are written in Rust's shortest round-trip form, so a row read back
-/// holds the same bits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// holds the same bits. Two rows are equal when they write the same line (so NaN equals NaN, as
+/// a determinism check needs).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TestRow {
     /// `sample` or `reference`.
     pub kind: String,
@@ -76,6 +77,57 @@ pub struct TestRow {
     /// so that files written before it existed still read (as 0).
     #[serde(default)]
     pub grid_rotation: f64,
+    // The columns below came after `grid_rotation`; files written before them read as NaN.
+    /// Mass of the particle (kg per m of thickness: `ρ` times its area).
+    #[serde(default = "nan")]
+    pub mass: f64,
+    /// Energy given to the particle up to the peak force (J per m): the plates' work `∫F·du`,
+    /// or an impact's kinetic energy. NaN where the loading does not measure it.
+    #[serde(default = "nan")]
+    pub energy_to_peak: f64,
+    /// The same up to the end of the test (J per m).
+    #[serde(default = "nan")]
+    pub energy_total: f64,
+    /// `energy_to_peak / mass` (J/kg).
+    #[serde(default = "nan")]
+    pub specific_energy_to_peak: f64,
+    /// `energy_total / mass` (J/kg).
+    #[serde(default = "nan")]
+    pub specific_energy_total: f64,
+    /// Area fraction in no fragment: crack nodes and sets under `output.min_fragment_nodes`.
+    #[serde(default = "nan")]
+    pub fines_fraction: f64,
+    /// Mass fraction finer than `D/2` (fines included).
+    #[serde(default = "nan")]
+    pub t2: f64,
+    /// Mass fraction finer than `D/4`.
+    #[serde(default = "nan")]
+    pub t4: f64,
+    /// Mass fraction finer than `D/10`.
+    #[serde(default = "nan")]
+    pub t10: f64,
+    /// Mass fraction finer than `D/25`.
+    #[serde(default = "nan")]
+    pub t25: f64,
+    /// Mass fraction finer than `D/50`.
+    #[serde(default = "nan")]
+    pub t50: f64,
+    /// Mass fraction finer than `D/75`.
+    #[serde(default = "nan")]
+    pub t75: f64,
+    /// Crack length the broken bonds stand for, over `D`.
+    #[serde(default = "nan")]
+    pub crack_length_over_d: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+impl PartialEq for TestRow {
+    fn eq(&self, other: &Self) -> bool {
+        line(self) == line(other)
+    }
 }
 
 impl TestRow {
@@ -114,41 +166,70 @@ pub fn header() -> String {
 }
 
 fn example() -> TestRow {
-    TestRow {
-        kind: String::new(),
-        point: 0,
-        d_over_d0: None,
-        nodes_per_diameter: 0,
-        plate_speed: 0.0,
-        sample: 0,
-        seed: 0,
-        defects_total: 0,
-        defects_in_disk: 0,
-        defects_cracked: 0,
-        peak_force: 0.0,
-        peak_displacement: 0.0,
-        sigma_t: 0.0,
-        sigma_th: 0.0,
-        sigma_t_over_sigma_th: 0.0,
-        fragment_count: 0,
-        mean_fragment_area_ratio: 0.0,
-        broken_bonds: 0,
-        steps: 0,
-        end_reason: String::new(),
-        status: String::new(),
-        failure: String::new(),
-        wall_seconds: 0.0,
-        threads: 0,
-        grid_rotation: 0.0,
+    TestRow::unmeasured()
+}
+
+impl TestRow {
+    /// A row with nothing measured: NaN figures, zero counts, empty text.
+    pub fn unmeasured() -> TestRow {
+        TestRow {
+            kind: String::new(),
+            point: 0,
+            d_over_d0: None,
+            nodes_per_diameter: 0,
+            plate_speed: f64::NAN,
+            sample: 0,
+            seed: 0,
+            defects_total: 0,
+            defects_in_disk: 0,
+            defects_cracked: 0,
+            peak_force: f64::NAN,
+            peak_displacement: f64::NAN,
+            sigma_t: f64::NAN,
+            sigma_th: f64::NAN,
+            sigma_t_over_sigma_th: f64::NAN,
+            fragment_count: 0,
+            mean_fragment_area_ratio: f64::NAN,
+            broken_bonds: 0,
+            steps: 0,
+            end_reason: String::new(),
+            status: String::new(),
+            failure: String::new(),
+            wall_seconds: 0.0,
+            threads: 0,
+            grid_rotation: 0.0,
+            mass: f64::NAN,
+            energy_to_peak: f64::NAN,
+            energy_total: f64::NAN,
+            specific_energy_to_peak: f64::NAN,
+            specific_energy_total: f64::NAN,
+            fines_fraction: f64::NAN,
+            t2: f64::NAN,
+            t4: f64::NAN,
+            t10: f64::NAN,
+            t25: f64::NAN,
+            t50: f64::NAN,
+            t75: f64::NAN,
+            crack_length_over_d: f64::NAN,
+        }
     }
 }
 
-/// The header of files written before the `grid_rotation` column: still read.
-fn header_without_rotation() -> String {
-    header()
-        .strip_suffix(",grid_rotation")
-        .expect("grid_rotation is the last column")
-        .to_string()
+/// The last column of each older header that files still read with: before `grid_rotation`
+/// (ending at `threads`) and before the energy, fines and `t_n` columns.
+const OLDER_HEADER_ENDS: [&str; 2] = ["threads", "grid_rotation"];
+
+/// Whether `line` is the header of a results file this version reads: the current one, or an
+/// older one that stops at one of [`OLDER_HEADER_ENDS`] (its rows read the missing columns as
+/// NaN, or 0 for `grid_rotation`).
+fn known_header(line: &str) -> bool {
+    let current = header();
+    line == current
+        || OLDER_HEADER_ENDS.iter().any(|end| {
+            line.ends_with(&format!(",{end}"))
+                && current.starts_with(line)
+                && current[line.len()..].starts_with(',')
+        })
 }
 
 /// One CSV line (with its newline) for `row`; newlines in text fields become spaces, so every
@@ -172,6 +253,8 @@ pub struct ReadRows {
     pub torn_bytes: usize,
     /// Length of the file up to the last complete line.
     pub good_len: u64,
+    /// Whether the file has an older version's header (fewer columns).
+    pub older_header: bool,
 }
 
 /// Reads a results file. A missing file has no rows. Bytes after the last newline are a torn
@@ -195,6 +278,7 @@ pub fn read_rows(path: &Path) -> Result<ReadRows, StudyError> {
         torn_bytes: bytes.len() - good,
         good_len: good as u64,
         rows: Vec::new(),
+        older_header: false,
     };
     let text = std::str::from_utf8(&bytes[..good]).map_err(|_| StudyError::Table {
         path: path.into(),
@@ -204,7 +288,8 @@ pub fn read_rows(path: &Path) -> Result<ReadRows, StudyError> {
     let Some(first) = lines.first() else {
         return Ok(out);
     };
-    if first.trim_end() != header() && first.trim_end() != header_without_rotation() {
+    out.older_header = first.trim_end() != header();
+    if !known_header(first.trim_end()) {
         return Err(StudyError::Table {
             path: path.into(),
             message: format!(
@@ -273,13 +358,20 @@ impl Appender {
             file.set_len(read.good_len).map_err(io)?;
             file.sync_all().map_err(io)?;
         }
-        if read.good_len == 0 {
-            file.set_len(0).map_err(io)?;
-            file.write_all(format!("{}\n", header()).as_bytes())
-                .map_err(io)?;
-            file.sync_all().map_err(io)?;
+        if read.older_header {
+            // Rows of the current width must not go under an older, shorter header: rewrite the
+            // file with the current columns first (the older rows' new columns read as NaN).
+            drop(file);
+            write_rows(path, &read.rows)?;
+        } else {
+            if read.good_len == 0 {
+                file.set_len(0).map_err(io)?;
+                file.write_all(format!("{}\n", header()).as_bytes())
+                    .map_err(io)?;
+                file.sync_all().map_err(io)?;
+            }
+            drop(file);
         }
-        drop(file);
         let file = OpenOptions::new()
             .append(true)
             .open(path)
@@ -408,6 +500,54 @@ mod tests {
         let again = read_rows(&path).unwrap();
         assert_eq!(again.rows.len(), 3);
         assert_eq!(again.torn_bytes, 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn older_files_read_and_are_upgraded_before_an_append() {
+        let dir = std::env::temp_dir().join(format!("perigrain-table-old-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.csv");
+        // A file of the version before the energy columns, and one before `grid_rotation`.
+        for end in OLDER_HEADER_ENDS {
+            let head = header();
+            let cut = head.find(&format!(",{end},")).unwrap() + end.len() + 1;
+            let columns = head[..cut].split(',').count();
+            let old_line = |r: &TestRow| -> String {
+                let l = line(r);
+                let fields: Vec<&str> = l.trim_end().split(',').collect();
+                // The test rows' text fields hold no commas after `failure`'s quotes are gone.
+                format!("{}\n", fields[..columns].join(","))
+            };
+            let plain = |s: u32| TestRow {
+                failure: String::new(),
+                grid_rotation: if end == "threads" { 0.0 } else { 15.0 },
+                t10: 0.25,
+                ..row(s)
+            };
+            std::fs::write(&path, format!("{}\n{}", &head[..cut], old_line(&plain(0)))).unwrap();
+            let read = read_rows(&path).unwrap();
+            assert!(read.older_header);
+            assert_eq!(read.rows.len(), 1);
+            assert!(read.rows[0].t10.is_nan(), "a missing column reads as NaN");
+            assert_eq!(read.rows[0].grid_rotation, plain(0).grid_rotation);
+            let (mut a, _) = Appender::open(&path).unwrap();
+            a.append(&plain(1)).unwrap();
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(
+                text.lines().next().unwrap(),
+                header(),
+                "rewritten with the new header"
+            );
+            let again = read_rows(&path).unwrap();
+            assert!(!again.older_header);
+            assert_eq!(again.rows.len(), 2);
+            assert!(again.rows[0].t10.is_nan());
+            assert_eq!(again.rows[1], plain(1));
+        }
+        // Neither a header that stops mid-way nor another file's is taken.
+        std::fs::write(&path, "kind,point\n").unwrap();
+        assert!(read_rows(&path).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
