@@ -10,7 +10,7 @@ use perigrain::scene::{Body, Derived, estimate_duration};
 /// a run prints; a run takes 8 s on 2 quiet cores, too long for the suite).
 const DEFAULT_SCENE_STEPS: f64 = 10_043.0;
 /// The largest relative error allowed: the estimate assumes the reference population's mean
-/// strength, and one sample scatters around it by ±15% (docs/study-256).
+/// strength, and one sample scatters around it by ±15% (docs/study-256-square).
 const TOLERANCE: f64 = 0.3;
 
 fn estimated(scene: &Scene) -> f64 {

@@ -11,7 +11,7 @@
 //!    § Fewer steps): a defect-free disk peaks at [`DEFECT_FREE_PEAK`] and breaks its first bond
 //!    there; a disk holding defects (a non-empty list, or a random population with a positive
 //!    mean count) peaks at [`DEFECTIVE_STRENGTH`] of that (the reference population's mean
-//!    σ_t/σ_th at D/D0 ≥ 1, docs/study-256), breaks its first bond at [`FIRST_BREAK`] of its peak
+//!    σ_t/σ_th at D/D0 ≥ 1, docs/study-256-square), breaks its first bond at [`FIRST_BREAK`] of its peak
 //!    and breaks intensely from [`INTENSE_BREAK`] of its peak. Other populations are weaker or
 //!    stronger: the estimate is for the reference one.
 //! 3. **The plates' program**: the scene's own [`SpeedProgram`] (the one the run uses) is fed
@@ -35,7 +35,7 @@ use crate::scene::BrazilianSpec;
 /// at 256 nodes per diameter, 0.98 at 128).
 pub const DEFECT_FREE_PEAK: f64 = 0.89;
 /// Strength of a defective disk over the defect-free one's (the reference population at
-/// D/D0 = 1–8: 0.72–0.57, docs/study-256; the default sample: 0.62).
+/// D/D0 = 1–8: 0.72–0.57, docs/study-256-square; the default sample: 0.62).
 pub const DEFECTIVE_STRENGTH: f64 = 0.6;
 /// Force of the first broken bond of a defective disk over its peak (docs/LOADING.md § Fewer steps:
 /// about 0.4; 0.29 in the default run).
