@@ -132,6 +132,33 @@ fn tiny_study_runs_end_to_end_and_reruns_nothing() {
     }
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("figures/weibull.png") && md.contains("b = "));
+    // The comminution analyses: a master curve from the tests' energies, a breakage matrix
+    // whose columns each hold a whole particle, and their figures.
+    let master = &fits["comminution"]["master_curve"];
+    assert!(master["f_mat"].as_f64().unwrap() > 0.0, "{master}");
+    let w_min = master["w_min"].as_f64().unwrap();
+    let lowest = rows(&dir, table::TESTS_CSV)
+        .iter()
+        .map(|r| r.specific_energy_to_peak)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        w_min <= lowest,
+        "W_min {w_min} above the lowest energy {lowest}"
+    );
+    let matrix = std::fs::read_to_string(dir.join("breakage_matrix.csv")).unwrap();
+    let columns = matrix.lines().next().unwrap().split(',').count();
+    assert_eq!(columns, 3 + 3, "class, lower, upper and the three points");
+    for c in 3..columns {
+        let total: f64 = matrix
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(c).unwrap().parse::<f64>().unwrap())
+            .sum();
+        assert!((total - 1.0).abs() < 1e-9, "column {c} sums to {total}");
+    }
+    for f in ["breakage_probability", "breakage_functions"] {
+        assert!(md.contains(&format!("figures/{f}.png")), "{f}");
+    }
     // A rerun finds every test done.
     let plan = Study::load(Path::new(TINY)).unwrap().plan().unwrap();
     let again = study::run_study(&plan, &dir, &quiet()).unwrap();

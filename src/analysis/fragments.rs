@@ -156,7 +156,10 @@ mod tests {
         assert!((f.finer_than(0.5) - 0.4).abs() < 1e-12, "t2");
         assert!((f.finer_than(0.25) - 0.16).abs() < 1e-12, "t4");
         assert!((f.finer_than(0.1) - 0.11).abs() < 1e-12, "t10");
-        assert!((f.finer_than(0.05) - 0.101).abs() < 1e-12, "t20: the fines alone");
+        assert!(
+            (f.finer_than(0.05) - 0.101).abs() < 1e-12,
+            "t20: the fines alone"
+        );
         assert!(
             (f.finer_than(1.0) - 1.0).abs() < 1e-12,
             "everything is finer than D"

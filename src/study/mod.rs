@@ -14,6 +14,8 @@
 //! | `.lock` | the lock a running study holds |
 
 pub mod breakage;
+pub mod comminution;
+pub mod comminution_report;
 pub mod damage;
 pub mod figures;
 mod merge;

@@ -14,6 +14,8 @@ use serde::Serialize;
 
 use super::StudyError;
 use super::breakage::{BreakageBracket, breakage_bracket};
+use super::comminution::{self, Comminution, SizeInput};
+use super::comminution_report;
 use super::damage::DamageField;
 use super::figures::{self, Chart, Series, Style, WeibullPanel};
 pub use super::merge::{Merged, merge};
@@ -201,6 +203,12 @@ pub struct Fits {
     /// The analyses the study asks for (what the command line's summary prints).
     #[serde(skip)]
     pub analyses: Vec<Analysis>,
+    /// Breakage probability against energy and breakage functions (docs/study-guide § For
+    /// comminution models); `None` without energies or damage fields.
+    pub comminution: Option<Comminution>,
+    /// What the comminution analyses were made from (the report's CSV files are made from it).
+    #[serde(skip)]
+    pub comminution_inputs: Vec<SizeInput>,
 }
 
 /// What [`make_report`] wrote.
@@ -337,6 +345,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         (_, None) => f64::NAN,
     };
     let mut pooled: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    let mut comminution_inputs: Vec<SizeInput> = Vec::new();
     let points: Vec<PointFit> = plan
         .points
         .iter()
@@ -380,6 +389,19 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 ),
             });
             pooled.insert(p.index, sizes);
+            comminution_inputs.push(SizeInput {
+                label: p.label.clone(),
+                size: p.d_over_d0().unwrap_or(1.0),
+                energies: ok
+                    .iter()
+                    .map(|r| r.specific_energy_to_peak)
+                    .filter(|e| e.is_finite())
+                    .collect(),
+                tests: with_damage
+                    .iter()
+                    .map(|d| (d.sizes.clone(), d.node_count))
+                    .collect(),
+            });
             PointFit {
                 point: p.index,
                 label: p.label.clone(),
@@ -410,6 +432,16 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         })
         .collect();
     let size_effect = power_laws(m, &points);
+    let comminution = comminution_inputs
+        .iter()
+        .any(|s| !s.energies.is_empty() || !s.tests.is_empty())
+        .then(|| {
+            comminution::analyse(
+                &comminution_inputs,
+                study.bootstrap,
+                sample_seed(study.seed ^ 0xC0_4411_u64, 0, 0),
+            )
+        });
     let fits = Fits {
         study: study.name.clone(),
         samples_per_point: study.samples,
@@ -437,6 +469,8 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
             .then(|| breakage_bracket(m))
             .flatten(),
         analyses: study.analyses.clone(),
+        comminution,
+        comminution_inputs,
     };
     (fits, pooled)
 }
@@ -563,7 +597,15 @@ pub fn make_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, StudyE
     write_atomic(&out.join("fits.json"), format!("{json}\n").as_bytes())?;
     let fig_dir = out.join(FIGURES_DIR);
     std::fs::create_dir_all(&fig_dir).map_err(|e| StudyError::io(&fig_dir, e))?;
-    let made = draw_figures(&m, &fits, &pooled, &fig_dir)?;
+    let mut made = draw_figures(&m, &fits, &pooled, &fig_dir)?;
+    if let Some(c) = &fits.comminution {
+        made.extend(comminution_report::write(
+            c,
+            &fits.comminution_inputs,
+            out,
+            &fig_dir,
+        )?);
+    }
     let md = report_md(&m, &fits, &made);
     write_atomic(&out.join("report.md"), md.as_bytes())?;
     Ok(ReportSummary {
@@ -1080,6 +1122,10 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
             );
         }
         s.push('\n');
+    }
+    if let Some(c) = &fits.comminution {
+        let has_matrix = fits.comminution_inputs.iter().any(|i| !i.tests.is_empty());
+        s.push_str(&comminution_report::markdown(c, has_matrix));
     }
     let _ = writeln!(s, "## Figures\n");
     for (name, caption) in made {
