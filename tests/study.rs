@@ -626,3 +626,27 @@ fn an_extracted_test_reruns_to_the_row_it_gave() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("points 0 to 2"));
 }
+
+#[test]
+fn a_changed_study_is_refused_naming_what_changed() {
+    let dir = unsharded("changed");
+    let mut study = Study::load(Path::new(TINY)).unwrap();
+    study.bootstrap += 1;
+    let err = study::run_study(&study.plan().unwrap(), &dir, &quiet()).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("bootstrap") && message.contains("line"),
+        "{message}"
+    );
+    // A change inside the base scene names the struct it is in.
+    let mut study = Study::load(Path::new(TINY)).unwrap();
+    let mut base = study.base_scene().clone();
+    base.damping.ratio *= 2.0;
+    study.base = perigrain::study::Base::Inline(Box::new(base));
+    let err = study::run_study(&study.plan().unwrap(), &dir, &quiet()).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("ratio") && message.contains("in `damping`"),
+        "{message}"
+    );
+}

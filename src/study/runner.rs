@@ -251,8 +251,8 @@ fn check_or_write(
         Ok(old) => Err(StudyError::Mismatch {
             dir: dir.into(),
             message: format!(
-                "its {name} differs from this run's ({}); use another --out folder",
-                old.lines().next().unwrap_or("").trim()
+                "its {name} differs from this run's {}; use another --out folder (or run the study in the folder's {name})",
+                first_difference(&old, text)
             ),
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -260,6 +260,35 @@ fn check_or_write(
         }
         Err(e) => Err(StudyError::io(&path, e)),
     }
+}
+
+/// Where two texts first differ, for a message: the line number and both lines, with the field
+/// the line sits in when the texts are pretty RON (the nearest line above it that opens a
+/// struct or list, `name: Type(` or `name: [`).
+fn first_difference(folder: &str, run: &str) -> String {
+    let (a, b): (Vec<&str>, Vec<&str>) = (folder.lines().collect(), run.lines().collect());
+    let k = (0..a.len().max(b.len()))
+        .find(|&k| a.get(k) != b.get(k))
+        .unwrap_or(0);
+    let line = |v: &[&str]| {
+        v.get(k)
+            .map_or("(nothing)".to_string(), |l| format!("`{}`", l.trim()))
+    };
+    let within = b[..k.min(b.len())]
+        .iter()
+        .rev()
+        .find(|l| {
+            let t = l.trim_end();
+            t.contains(':') && (t.ends_with('(') || t.ends_with('['))
+        })
+        .map(|l| format!(" in `{}`", l.trim().split(':').next().unwrap_or("").trim()))
+        .unwrap_or_default();
+    format!(
+        "at line {}{within}: the folder has {}, this run {}",
+        k + 1,
+        line(&a),
+        line(&b)
+    )
 }
 
 /// Progress display: a bar on a terminal, one line per test otherwise.
