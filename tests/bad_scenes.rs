@@ -88,6 +88,43 @@ const CASES: &[Case] = &[
     ),
     parse("missing_field.ron", 7, &["missing field", "`density`"]),
     parse("missing_field_top.ron", 14, &["missing field", "`loading`"]),
+    parse(
+        "defect_length_unknown_law.ron",
+        11,
+        &[
+            "unexpected variant",
+            "`PowerLow`",
+            "length law",
+            "`PowerLaw`",
+        ],
+    ),
+    parse(
+        "defect_length_unknown_field.ron",
+        11,
+        &["unexpected field", "`alpha`", "`PowerLaw`", "`exponent`"],
+    ),
+    parse(
+        "defect_length_missing_field.ron",
+        11,
+        &["missing field", "`max`", "`PowerLaw`"],
+    ),
+    parse(
+        "defect_length_wrong_count.ron",
+        11,
+        &[
+            "`PowerLaw` takes 3 values",
+            "`exponent`, `min`, `max`",
+            "got 2",
+        ],
+    ),
+    parse(
+        "defect_length_not_a_number.ron",
+        11,
+        &[
+            "expected a defect length law",
+            "`LogNormal(mean: .., std: ..)`",
+        ],
+    ),
     // Ranges.
     range(
         "wrong_version.ron",
@@ -229,6 +266,46 @@ const CASES: &[Case] = &[
     range(
         "defect_random_negative_length.ron",
         &["`defects.length_over_d0.mean`", "> 0", "got -0.035"],
+    ),
+    range(
+        "defect_length_lognormal_negative_std.ron",
+        &[
+            "`defects.length_over_d0.LogNormal.std`",
+            "≥ 0",
+            "got -0.005",
+        ],
+    ),
+    range(
+        "defect_length_lognormal_zero_mean.ron",
+        &["`defects.length_over_d0.LogNormal.mean`", "> 0", "got 0"],
+    ),
+    range(
+        "defect_length_power_law_negative_exponent.ron",
+        &[
+            "`defects.length_over_d0.PowerLaw.exponent`",
+            "≥ 0",
+            "got -2.5",
+        ],
+    ),
+    range(
+        "defect_length_power_law_negative_min.ron",
+        &["`defects.length_over_d0.PowerLaw.min`", "> 0", "got -0.01"],
+    ),
+    range(
+        "defect_length_power_law_min_above_max.ron",
+        &[
+            "`defects.length_over_d0.PowerLaw.max`",
+            "above min",
+            "got min 0.2 and max 0.1",
+        ],
+    ),
+    range(
+        "defect_length_power_law_range_too_wide.ron",
+        &[
+            "`defects.length_over_d0.PowerLaw`",
+            "max/min",
+            "above 1e100",
+        ],
     ),
 ];
 

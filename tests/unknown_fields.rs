@@ -17,7 +17,8 @@ use std::path::Path;
 
 use perigrain::checkpoint::scene_text;
 use perigrain::scene::{
-    self, Approach, Body, DefectSpec, Defects, Loading, Normal, Scene, SceneError, TimeStepSpec,
+    self, Approach, Body, DefectSpec, Defects, LengthLaw, Loading, Normal, Scene, SceneError,
+    TimeStepSpec,
 };
 
 const UNKNOWN: &str = "zz_not_a_field";
@@ -33,7 +34,7 @@ fn scenes() -> Vec<Scene> {
     brazilian.defects = Defects::Random {
         d_over_d0: 1.0,
         count_at_d0: 10.0,
-        length_over_d0: Normal {
+        length_over_d0: LengthLaw::Normal {
             mean: 0.035,
             std: 0.005,
         },
@@ -54,6 +55,25 @@ fn scenes() -> Vec<Scene> {
             final_at_load: 0.75,
         },
     });
+    // The other defect length laws (each a struct variant of `LengthLaw`).
+    let with_lengths = |law: LengthLaw| {
+        let mut s = brazilian.clone();
+        if let Defects::Random { length_over_d0, .. } = &mut s.defects {
+            *length_over_d0 = law;
+        }
+        s
+    };
+    let lengths = [
+        with_lengths(LengthLaw::LogNormal {
+            mean: 0.035,
+            std: 0.005,
+        }),
+        with_lengths(LengthLaw::PowerLaw {
+            exponent: 3.0,
+            min: 0.02,
+            max: 0.1,
+        }),
+    ];
     let mut tension = base();
     tension.body = Body::Rect {
         width: 0.01,
@@ -109,6 +129,7 @@ fn scenes() -> Vec<Scene> {
             servo_speed: 1.0,
         })),
     ];
+    all.extend(lengths);
     all.extend(shipped);
     all
 }
@@ -242,6 +263,8 @@ fn every_struct_of_the_format_refuses_an_unknown_field() {
         "Random",
         "Brazilian",
         "Impact",
+        "LogNormal",
+        "PowerLaw",
     ] {
         assert!(
             declared_types().contains(t),

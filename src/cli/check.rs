@@ -26,6 +26,21 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         "defects          {} drawn, {} in the particle",
         r.defects_total, r.defects_in_disk
     );
+    if let crate::scene::Defects::Random {
+        d_over_d0,
+        length_over_d0: law,
+        ..
+    } = scene.defects
+    {
+        let mean = law.mean() / d_over_d0 * scene.body.size();
+        println!(
+            "defect lengths   {} D0: mean {:.5}, std {:.5} D0; here mean {mean:.4e} m = {:.2} dx",
+            law.label(),
+            law.mean(),
+            law.std(),
+            mean / d.spacing
+        );
+    }
     println!("spacing dx       {:.6e} m", d.spacing);
     println!(
         "horizon h        {:.6e} m ({} dx)",

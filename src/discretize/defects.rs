@@ -5,7 +5,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Poisson};
 
-use super::{DefectSpec, Defects, Normal};
+use super::{DefectSpec, Defects, LengthLaw, Normal};
 use crate::components::{Bonds, Lattice, Nodes};
 use crate::math::Vector;
 
@@ -21,7 +21,7 @@ pub struct Segment {
 }
 
 /// Draws a positive value from `n` (redrawing non-positive ones).
-fn positive_normal(rng: &mut ChaCha8Rng, n: &Normal) -> f64 {
+fn positive_normal<R: rand::Rng + ?Sized>(rng: &mut R, n: &Normal) -> f64 {
     if n.std == 0.0 {
         return n.mean;
     }
@@ -34,9 +34,32 @@ fn positive_normal(rng: &mut ChaCha8Rng, n: &Normal) -> f64 {
     }
 }
 
+impl LengthLaw {
+    /// One length from the law, from `rng`. `Normal` draws exactly as every version before the
+    /// other laws (redrawing non-positive values; the mean itself when `std` is 0), so existing
+    /// scenes keep their samples bit for bit; `LogNormal` is `rand_distr`'s, from the mean and
+    /// the coefficient of variation `std/mean` (the mean itself when `std` is 0); `PowerLaw`
+    /// maps one uniform `u ∈ [0, 1)` through [`LengthLaw::power_quantile`].
+    pub fn sample<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        match *self {
+            LengthLaw::Normal { mean, std } => positive_normal(rng, &Normal { mean, std }),
+            LengthLaw::LogNormal { mean, std } => {
+                if std == 0.0 {
+                    return mean;
+                }
+                rand_distr::LogNormal::from_mean_cv(mean, std / mean)
+                    .expect("mean checked > 0 and std ≥ 0")
+                    .sample(rng)
+            }
+            LengthLaw::PowerLaw { .. } => self.power_quantile(rng.random::<f64>()),
+        }
+    }
+}
+
 /// The defects of a disk of diameter `diameter` centred on the origin. For [`Defects::Random`]
 /// the draws, in order, are: the Poisson count in the circumscribing square, then per defect its
-/// centre (x, y uniform in the square), orientation (uniform in `[0, π)`), length and modulus ratio.
+/// centre (x, y uniform in the square), orientation (uniform in `[0, π)`), length (from its
+/// [`LengthLaw`], in units of `D0`, times `D/(D/D0)`) and modulus ratio.
 /// All come from one ChaCha8 stream seeded with `seed`, so a sample is portable.
 pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segment> {
     match defects {
@@ -75,7 +98,7 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
                 .map(|_| {
                     let centre = Vector::new(rng.random_range(-r..r), rng.random_range(-r..r));
                     let angle: f64 = rng.random_range(0.0..std::f64::consts::PI);
-                    let len = positive_normal(&mut rng, length_over_d0) / d_over_d0 * diameter;
+                    let len = length_over_d0.sample(&mut rng) / d_over_d0 * diameter;
                     // Never stiffer than the material: the stable step assumes it.
                     let ratio = positive_normal(&mut rng, modulus_ratio).min(1.0);
                     let half = 0.5 * len * Vector::new(angle.cos(), angle.sin());

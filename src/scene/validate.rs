@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use super::{
-    Body, Defects, Derived, Fracture, Normal, SCENE_VERSION, Scene, SceneError, TimeStepSpec,
+    Body, Defects, Derived, Fracture, LengthLaw, Normal, SCENE_VERSION, Scene, SceneError,
+    TimeStepSpec,
 };
 
 /// The longest scene name (a folder name; most file systems allow 255 bytes).
@@ -52,6 +53,48 @@ fn normal(field: &str, n: &Normal) -> Result<(), SceneError> {
         ));
     }
     Ok(())
+}
+
+/// A defect length law. The normal law's fields keep their names of before the other laws
+/// (`defects.length_over_d0.mean`); the others' name the law (`….PowerLaw.min`).
+fn length_law(field: &str, law: &LengthLaw) -> Result<(), SceneError> {
+    match *law {
+        LengthLaw::Normal { mean, std } => normal(field, &Normal { mean, std }),
+        LengthLaw::LogNormal { mean, std } => {
+            positive(&format!("{field}.LogNormal.mean"), mean)?;
+            non_negative(&format!("{field}.LogNormal.std"), std)
+        }
+        LengthLaw::PowerLaw { exponent, min, max } => {
+            let f = format!("{field}.PowerLaw");
+            if !(exponent.is_finite() && exponent >= 0.0) {
+                return Err(bad(
+                    &format!("{f}.exponent"),
+                    format!(
+                        "expected a finite exponent ≥ 0 (density ∝ ℓ^(−exponent); 0 is uniform, 1 log-uniform), got {exponent}"
+                    ),
+                ));
+            }
+            positive(&format!("{f}.min"), min)?;
+            positive(&format!("{f}.max"), max)?;
+            if min >= max {
+                return Err(bad(
+                    &format!("{f}.max"),
+                    format!("expected max above min, got min {min} and max {max}"),
+                ));
+            }
+            if max / min > crate::discretize::MAX_POWER_LAW_RANGE {
+                return Err(bad(
+                    &f,
+                    format!(
+                        "max/min = {:.3e} is above {:.0e}: the law's moments would overflow",
+                        max / min,
+                        crate::discretize::MAX_POWER_LAW_RANGE
+                    ),
+                ));
+            }
+            Ok(())
+        }
+    }
 }
 
 /// A defect's `E_d/E`: 0 cuts the bonds it crosses; above 1 would stiffen them, and the stable
@@ -222,7 +265,7 @@ impl Scene {
                         ),
                     ));
                 }
-                normal("defects.length_over_d0", length_over_d0)?;
+                length_law("defects.length_over_d0", length_over_d0)?;
                 // A zero mean is a population of cracks; the draws are clamped to 1 at spawn.
                 modulus("defects.modulus_ratio.mean", modulus_ratio.mean)?;
                 non_negative("defects.modulus_ratio.std", modulus_ratio.std)?;

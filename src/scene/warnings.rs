@@ -80,7 +80,7 @@ fn defect_warnings(scene: &Scene, d: &Derived) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{DampingSpec, DefectSpec, Normal};
+    use crate::scene::{DampingSpec, DefectSpec, LengthLaw, Normal};
 
     const BASE: &str = include_str!("../../tests/scenes/ok/small_intact.ron");
 
@@ -203,7 +203,7 @@ mod tests {
         s.defects = Defects::Random {
             d_over_d0: 10.0,
             count_at_d0: 1.0,
-            length_over_d0: Normal {
+            length_over_d0: LengthLaw::Normal {
                 mean: 0.035,
                 std: 0.005,
             },

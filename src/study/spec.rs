@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::StudyError;
-use crate::scene::{Body, Defects, LatticeKind, Loading, Normal, Scene, SceneError};
+use crate::scene::{Body, Defects, LatticeKind, LengthLaw, Loading, Normal, Scene, SceneError};
 
 /// The current study format version.
 pub const STUDY_VERSION: u32 = 1;
@@ -100,8 +100,9 @@ pub enum Axis {
     PlateSpeed(Vec<f64>),
     /// Mean defect count in the circumscribing square at `D = D0`.
     DefectCount(Vec<f64>),
-    /// Defect length law in units of `D0` (mean, std).
-    DefectLength(Vec<Normal>),
+    /// Defect length law in units of `D0`: `Normal`, `LogNormal` or `PowerLaw` (a bare
+    /// `(mean: .., std: ..)` is `Normal`), so a study can sweep over laws.
+    DefectLength(Vec<LengthLaw>),
     /// Defect modulus ratio law `E_d/E` (mean, std).
     DefectModulus(Vec<Normal>),
     /// Global damping ratio.
@@ -138,7 +139,7 @@ pub enum AxisValue {
     /// Defect count at `D0`.
     DefectCount(f64),
     /// Defect length law.
-    DefectLength(Normal),
+    DefectLength(LengthLaw),
     /// Defect modulus law.
     DefectModulus(Normal),
     /// Damping ratio.
@@ -206,7 +207,7 @@ impl Axis {
 }
 
 impl AxisValue {
-    /// A number to plot against (the mean for laws).
+    /// A number to plot against (the mean for laws: a length law's mean length, whatever its kind).
     pub fn as_f64(&self) -> f64 {
         match *self {
             AxisValue::DOverD0(x)
@@ -224,7 +225,8 @@ impl AxisValue {
                 LatticeKind::Triangular => 1.0,
             },
             AxisValue::NodesPerDiameter(n) => f64::from(n),
-            AxisValue::DefectLength(n) | AxisValue::DefectModulus(n) => n.mean,
+            AxisValue::DefectLength(law) => law.mean(),
+            AxisValue::DefectModulus(n) => n.mean,
         }
     }
     /// `name=value`, for labels.
@@ -234,7 +236,7 @@ impl AxisValue {
             AxisValue::NodesPerDiameter(n) => format!("n={n}"),
             AxisValue::PlateSpeed(x) => format!("v={x}"),
             AxisValue::DefectCount(x) => format!("count={x}"),
-            AxisValue::DefectLength(n) => format!("length=N({},{})", n.mean, n.std),
+            AxisValue::DefectLength(law) => format!("length={}", law.label()),
             AxisValue::DefectModulus(n) => format!("modulus=N({},{})", n.mean, n.std),
             AxisValue::DampingRatio(x) => format!("damping={x}"),
             AxisValue::ImpactSpeed(x) => format!("v={x}"),
@@ -485,7 +487,7 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// The parameters of a random defect population, or an error for other defects.
-fn random(scene: &mut Scene) -> Result<(&mut f64, &mut f64, &mut Normal, &mut Normal), String> {
+fn random(scene: &mut Scene) -> Result<(&mut f64, &mut f64, &mut LengthLaw, &mut Normal), String> {
     match &mut scene.defects {
         Defects::Random {
             d_over_d0,
