@@ -438,6 +438,10 @@ pub struct Comminution {
     pub master_curve: Option<MasterCurve>,
     /// Per size.
     pub sizes: Vec<SizeFit>,
+    /// The impact analyses, for a study of impacts (there each test is given its energy and
+    /// breaks or not, so the energy-at-failure fits above are left out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impact: Option<ImpactBreakage>,
 }
 
 /// The comminution analyses of a study's sizes.
@@ -530,6 +534,7 @@ pub fn analyse(sizes: &[SizeInput], bootstrap: u32, seed: u64) -> Comminution {
     Comminution {
         master_curve,
         sizes,
+        impact: None,
     }
 }
 
@@ -629,6 +634,233 @@ pub fn breakage_functions_csv(sizes: &[SizeInput]) -> String {
         out.push('\n');
     }
     out
+}
+
+/// A particle counts as broken by an impact when its largest fragment holds less than this
+/// share of its mass (the usual definition in impact-breakage experiments): two fragments or
+/// more would count the chipping of a few nodes at the contact as breakage.
+pub const BROKEN_BELOW: f64 = 0.9;
+
+/// One energy level of an impact study at one size: the tests there, how many broke (largest
+/// fragment under [`BROKEN_BELOW`] of the mass), and their `t10`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ImpactLevel {
+    /// Size `x` (units of `D0`).
+    pub size: f64,
+    /// Mass-specific impact energy (J/kg).
+    pub energy: f64,
+    /// Successful tests.
+    pub tests: usize,
+    /// Of which broken.
+    pub broken: usize,
+    /// Mean `t10` of the tests.
+    pub t10: f64,
+}
+
+/// `t10 = A·(1 − exp(−b·E))` fitted to one size's impact tests.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct T10Fit {
+    /// Size `x`.
+    pub size: f64,
+    /// `A`: the `t10` of the most intense impacts.
+    pub a: f64,
+    /// `b` (kg/J).
+    pub b: f64,
+    /// `R²` of the fit to the tests' `t10`.
+    pub r2: f64,
+    /// Tests fitted.
+    pub tests: usize,
+}
+
+/// What an impact study gives comminution models.
+#[derive(Debug, Clone, Serialize)]
+pub struct ImpactBreakage {
+    /// Per size and energy.
+    pub levels: Vec<ImpactLevel>,
+    /// The master curve across sizes and energies, by maximum likelihood of the broken/unbroken
+    /// outcomes (binomial); intervals from resampling each level's tests.
+    pub master_curve: Option<MasterCurve>,
+    /// Per size.
+    pub t10: Vec<T10Fit>,
+}
+
+/// The golden-section minimum of `f` on `[lo, hi]`.
+fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    // 60 steps narrow the bracket by 0.618^60 ≈ 3e-13.
+    for _ in 0..60 {
+        let (a, b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if f(a) < f(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Minus the binomial log-likelihood of the levels under the master curve.
+fn impact_nll(levels: &[(f64, f64, usize, usize)], f: f64, w_min: f64) -> f64 {
+    levels
+        .iter()
+        .map(|&(x, e, n, k)| {
+            let p = (1.0 - (-f * x * (e - w_min).max(0.0)).exp()).clamp(1e-12, 1.0 - 1e-12);
+            -(k as f64 * p.ln() + (n - k) as f64 * (1.0 - p).ln())
+        })
+        .sum()
+}
+
+/// Maximum likelihood of the master curve from `(x, E, tests, broken)` levels: `ln f` by golden
+/// section for each `W_min` of a 50-value grid from 0 to the lowest energy at which a test
+/// broke, then `W_min` refined by golden section around the best. `None` without a broken and an
+/// unbroken test.
+pub fn impact_master_fit(levels: &[(f64, f64, usize, usize)]) -> Option<(f64, f64)> {
+    let broke: usize = levels.iter().map(|l| l.3).sum();
+    let total: usize = levels.iter().map(|l| l.2).sum();
+    if broke == 0 || broke == total {
+        return None;
+    }
+    let e_low = levels
+        .iter()
+        .filter(|l| l.3 > 0)
+        .map(|l| l.1)
+        .fold(f64::INFINITY, f64::min);
+    // `f·x·E` from 1e-6 at the largest `x·E` to 1e4 at the smallest: P_B from nearly 0 to 1
+    // anywhere in the data.
+    let top = levels.iter().map(|l| l.0 * l.1).fold(0.0, f64::max);
+    let bottom = levels
+        .iter()
+        .map(|l| l.0 * l.1)
+        .filter(|v| *v > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let best_f = |w: f64| {
+        let lf = golden(
+            |lf| impact_nll(levels, lf.exp(), w),
+            (1e-6 / top).ln(),
+            (1e4 / bottom).ln(),
+        );
+        (lf.exp(), impact_nll(levels, lf.exp(), w))
+    };
+    let grid: Vec<f64> = (0..50).map(|k| e_low * k as f64 / 50.0).collect();
+    let (mut w, mut nll) = (0.0, f64::INFINITY);
+    for &g in &grid {
+        let (_, v) = best_f(g);
+        if v < nll {
+            (w, nll) = (g, v);
+        }
+    }
+    let step = e_low / 50.0;
+    let w = golden(|g| best_f(g).1, (w - step).max(0.0), (w + step).min(e_low));
+    Some((best_f(w).0, w))
+}
+
+/// Least squares of `t10 = A·(1 − exp(−b·E))`: `A` in closed form for each `b`, `ln b` by golden
+/// section.
+pub fn t10_fit(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    let e_max = points.iter().map(|p| p.0).fold(0.0, f64::max);
+    if points.len() < 3 || e_max <= 0.0 {
+        return None;
+    }
+    let a_of = |b: f64| {
+        let (num, den) = points.iter().fold((0.0, 0.0), |(n, d), &(e, t)| {
+            let g = 1.0 - (-b * e).exp();
+            (n + t * g, d + g * g)
+        });
+        num / den
+    };
+    let sse = |b: f64| {
+        let a = a_of(b);
+        points
+            .iter()
+            .map(|&(e, t)| (t - a * (1.0 - (-b * e).exp())).powi(2))
+            .sum::<f64>()
+    };
+    let lb = golden(|lb| sse(lb.exp()), (1e-4 / e_max).ln(), (1e3 / e_max).ln());
+    let b = lb.exp();
+    let mean_t = points.iter().map(|p| p.1).sum::<f64>() / points.len() as f64;
+    let sst: f64 = points.iter().map(|p| (p.1 - mean_t).powi(2)).sum();
+    let r2 = if sst > 0.0 { 1.0 - sse(b) / sst } else { 1.0 };
+    Some((a_of(b), b, r2))
+}
+
+/// The impact analyses from each test's `(size, specific impact energy, broken, t10)`.
+pub fn impact_breakage(
+    tests: &[(f64, f64, bool, f64)],
+    bootstrap: u32,
+    seed: u64,
+) -> ImpactBreakage {
+    let mut grouped: BTreeMap<(u64, u64), Vec<(bool, f64)>> = BTreeMap::new();
+    for &(x, e, b, t) in tests {
+        grouped
+            .entry((x.to_bits(), e.to_bits()))
+            .or_default()
+            .push((b, t));
+    }
+    let mut levels: Vec<ImpactLevel> = grouped
+        .iter()
+        .map(|(&(x, e), v)| ImpactLevel {
+            size: f64::from_bits(x),
+            energy: f64::from_bits(e),
+            tests: v.len(),
+            broken: v.iter().filter(|t| t.0).count(),
+            t10: stats::mean(&v.iter().map(|t| t.1).collect::<Vec<_>>()),
+        })
+        .collect();
+    levels.sort_by(|a, b| {
+        a.size
+            .total_cmp(&b.size)
+            .then(a.energy.total_cmp(&b.energy))
+    });
+    let raw: Vec<(f64, f64, usize, usize)> = levels
+        .iter()
+        .map(|l| (l.size, l.energy, l.tests, l.broken))
+        .collect();
+    let master_curve = impact_master_fit(&raw).map(|(f_mat, w_min)| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let est: Vec<Option<(f64, f64)>> = (0..bootstrap)
+            .map(|_| {
+                let resampled: Vec<(f64, f64, usize, usize)> = raw
+                    .iter()
+                    .map(|&(x, e, n, k)| {
+                        let broke = (0..n).filter(|_| rng.random_range(0..n) < k).count();
+                        (x, e, n, broke)
+                    })
+                    .collect();
+                impact_master_fit(&resampled)
+            })
+            .collect();
+        MasterCurve {
+            f_mat,
+            w_min,
+            f_mat_ci95: interval(est.iter().map(|e| e.map(|v| v.0))),
+            w_min_ci95: interval(est.iter().map(|e| e.map(|v| v.1))),
+            tests: tests.len(),
+        }
+    });
+    let mut sizes: Vec<f64> = levels.iter().map(|l| l.size).collect();
+    sizes.dedup();
+    let t10 = sizes
+        .iter()
+        .filter_map(|&x| {
+            let pts: Vec<(f64, f64)> = tests
+                .iter()
+                .filter(|t| t.0 == x && t.3.is_finite())
+                .map(|t| (t.1, t.3))
+                .collect();
+            t10_fit(&pts).map(|(a, b, r2)| T10Fit {
+                size: x,
+                a,
+                b,
+                r2,
+                tests: pts.len(),
+            })
+        })
+        .collect();
+    ImpactBreakage {
+        levels,
+        master_curve,
+        t10,
+    }
 }
 
 #[cfg(test)]
@@ -796,5 +1028,46 @@ mod tests {
         // Finer than 0.5·D: everything but the 600- and 250-node fragments (d ≥ 0.5).
         let v: f64 = at_half.split(',').nth(1).unwrap().parse().unwrap();
         assert!((v - 0.15).abs() < 1e-12, "{at_half}");
+    }
+
+    #[test]
+    fn impact_fits_recover_the_master_curve_and_the_t10_law() {
+        // Sizes 1, 2, 4; eleven energies from 20 to 400 J/kg, closer near W_min; 150 tests a
+        // level, broken with the master curve's probability; t10 = 0.3·(1 − exp(−0.01·E)) plus
+        // noise.
+        let (f, w_min, a, b): (f64, f64, f64, f64) = (0.004, 30.0, 0.3, 0.01);
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut tests = Vec::new();
+        for x in [1.0, 2.0, 4.0] {
+            for e in [
+                20.0, 30.0, 35.0, 40.0, 50.0, 60.0, 80.0, 100.0, 150.0, 250.0, 400.0,
+            ] {
+                let p: f64 = if e > w_min {
+                    1.0 - (-f * x * (e - w_min)).exp()
+                } else {
+                    0.0
+                };
+                for _ in 0..150 {
+                    let broken = rng.random::<f64>() < p;
+                    let t10 = a * (1.0 - (-b * e).exp()) + 0.01 * (rng.random::<f64>() - 0.5);
+                    tests.push((x, e, broken, t10));
+                }
+            }
+        }
+        let r = impact_breakage(&tests, 200, 4);
+        let m = r.master_curve.unwrap();
+        // W_min sits between the levels at 30 (none broken) and 35 J/kg; f to within 10%.
+        assert!(m.f_mat_ci95.lo < f && f < m.f_mat_ci95.hi, "{m:?}");
+        assert!((m.f_mat / f - 1.0).abs() < 0.1, "{m:?}");
+        assert!((m.w_min - w_min).abs() < 5.0, "{m:?}");
+        assert_eq!(r.t10.len(), 3);
+        for t in &r.t10 {
+            // 1650 tests with ±0.005 noise: A and b within 3%.
+            assert!(
+                (t.a / a - 1.0).abs() < 0.03 && (t.b / b - 1.0).abs() < 0.03,
+                "{t:?}"
+            );
+            assert!(t.r2 > 0.99);
+        }
     }
 }

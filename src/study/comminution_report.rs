@@ -6,7 +6,8 @@ use std::path::Path;
 
 use super::StudyError;
 use super::comminution::{
-    Comminution, SizeInput, SizeLaw, T_N, breakage_functions_csv, breakage_matrix_csv,
+    Comminution, ImpactBreakage, ImpactLevel, SizeInput, SizeLaw, T_N, breakage_functions_csv,
+    breakage_matrix_csv,
 };
 use super::figures::{self, Chart, Series, Style};
 use super::stats::Interval;
@@ -145,7 +146,107 @@ pub fn write(
             ),
         ));
     }
+    if let Some(imp) = &c.impact {
+        made.extend(impact_figures(imp, fig_dir)?);
+    }
     Ok(made)
+}
+
+fn impact_figures(
+    imp: &ImpactBreakage,
+    fig_dir: &Path,
+) -> Result<Vec<(String, String)>, StudyError> {
+    let mut sizes: Vec<f64> = imp.levels.iter().map(|l| l.size).collect();
+    sizes.dedup();
+    let (e_lo, e_hi) = imp
+        .levels
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), l| {
+            (a.min(l.energy), b.max(l.energy))
+        });
+    let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (0..=80)
+            .map(|j| {
+                let e = e_lo * (e_hi / e_lo).powf(f64::from(j) / 80.0);
+                (e, f(e))
+            })
+            .collect()
+    };
+    let mut p_series = Vec::new();
+    let mut t_series = Vec::new();
+    for (k, &x) in sizes.iter().enumerate() {
+        let at: Vec<&ImpactLevel> = imp.levels.iter().filter(|l| l.size == x).collect();
+        let label = format!("D/D0={x}");
+        p_series.push(Series {
+            label: label.clone(),
+            points: at
+                .iter()
+                .map(|l| (l.energy, l.broken as f64 / l.tests.max(1) as f64))
+                .collect(),
+            err: None,
+            style: Style::Markers,
+            colour: k,
+        });
+        if let Some(m) = &imp.master_curve {
+            p_series.push(Series {
+                label: format!("{label}: master curve"),
+                points: curve(&|e| m.cdf(x, e)),
+                err: None,
+                style: Style::Line,
+                colour: k,
+            });
+        }
+        t_series.push(Series {
+            label: label.clone(),
+            points: at.iter().map(|l| (l.energy, l.t10)).collect(),
+            err: None,
+            style: Style::Markers,
+            colour: k,
+        });
+        if let Some(t) = imp.t10.iter().find(|t| t.size == x) {
+            t_series.push(Series {
+                label: format!("{label}: A(1 − exp(−bE))"),
+                points: curve(&|e| t.a * (1.0 - (-t.b * e).exp())),
+                err: None,
+                style: Style::Line,
+                colour: k,
+            });
+        }
+    }
+    figures::draw_chart(
+        &Chart {
+            title: "Impact: breakage probability against the specific impact energy".into(),
+            x_label: "E: impact energy per unit mass (J/kg)".into(),
+            y_label: "fraction broken (largest fragment < 90% of the mass)".into(),
+            log_x: true,
+            log_y: false,
+            series: p_series,
+        },
+        fig_dir,
+        "impact_breakage_probability",
+    )?;
+    figures::draw_chart(
+        &Chart {
+            title: "Impact: t10 against the specific impact energy".into(),
+            x_label: "E: impact energy per unit mass (J/kg)".into(),
+            y_label: "t10: mass fraction finer than D/10".into(),
+            log_x: true,
+            log_y: false,
+            series: t_series,
+        },
+        fig_dir,
+        "impact_t10",
+    )?;
+    Ok(vec![
+        (
+            "impact_breakage_probability".into(),
+            "Fraction of the impacts that broke the particle, per size and specific impact energy (markers), with the master curve fitted to every outcome (lines)".into(),
+        ),
+        (
+            "impact_t10".into(),
+            "Mean t10 per size and specific impact energy (markers), with t10 = A·(1 − exp(−b·E)) fitted to each size's tests (lines)".into(),
+        ),
+    ])
 }
 
 fn ci(i: &Interval) -> String {
@@ -262,6 +363,47 @@ pub fn markdown(c: &Comminution, has_matrix: bool) -> String {
                 let _ = write!(s, " {:.4}, {rr} |", k.fines_fraction);
             }
             s.push('\n');
+        }
+        s.push('\n');
+    }
+    if let Some(imp) = &c.impact {
+        let _ = writeln!(
+            s,
+            "**Impacts.** Each test is given its energy (the impact's kinetic energy per unit mass) and breaks or not: broken when its \
+             largest fragment (at the scene's T) holds less than {:.0}% of its mass.",
+            100.0 * super::comminution::BROKEN_BELOW
+        );
+        if let Some(m) = &imp.master_curve {
+            let _ = writeln!(
+                s,
+                "Master curve P_B = 1 − exp(−f_Mat·x·(E − E_min)), x = D/D0, by maximum likelihood of the {} outcomes (binomial): \
+                 **f_Mat = {:.4e} kg/J** {}, **E_min = {:.4} J/kg** {} (95% bootstrap, each level's tests resampled).",
+                m.tests,
+                m.f_mat,
+                ci(&m.f_mat_ci95),
+                m.w_min,
+                ci(&m.w_min_ci95)
+            );
+        }
+        s.push('\n');
+        let _ = writeln!(s, "| size | A | b (kg/J) | R² | tests |");
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for t in &imp.t10 {
+            let _ = writeln!(
+                s,
+                "| D/D0={} | {:.4} | {:.4e} | {:.3} | {} |",
+                t.size, t.a, t.b, t.r2, t.tests
+            );
+        }
+        s.push('\n');
+        let _ = writeln!(s, "| size | E (J/kg) | tests | broken | mean t10 |");
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for l in &imp.levels {
+            let _ = writeln!(
+                s,
+                "| D/D0={} | {:.4} | {} | {} | {:.4} |",
+                l.size, l.energy, l.tests, l.broken, l.t10
+            );
         }
         s.push('\n');
     }

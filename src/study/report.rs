@@ -432,15 +432,25 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         })
         .collect();
     let size_effect = power_laws(m, &points);
+    let impacts = base.loading.kind() == "impact";
+    if impacts {
+        // An impact gives every test of a point the same energy: the energy-at-failure fits do
+        // not apply, the impact analyses below do.
+        comminution_inputs
+            .iter_mut()
+            .for_each(|s| s.energies.clear());
+    }
+    let comminution_seed = sample_seed(study.seed ^ 0xC0_4411_u64, 0, 0);
     let comminution = comminution_inputs
         .iter()
         .any(|s| !s.energies.is_empty() || !s.tests.is_empty())
         .then(|| {
-            comminution::analyse(
-                &comminution_inputs,
-                study.bootstrap,
-                sample_seed(study.seed ^ 0xC0_4411_u64, 0, 0),
-            )
+            let mut c =
+                comminution::analyse(&comminution_inputs, study.bootstrap, comminution_seed);
+            if impacts {
+                c.impact = Some(impact_breakage(m, &dmg, study.bootstrap, comminution_seed));
+            }
+            c
         });
     let fits = Fits {
         study: study.name.clone(),
@@ -473,6 +483,39 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         comminution_inputs,
     };
     (fits, pooled)
+}
+
+/// The impact analyses of an impact study's tests: each test's size (`D/D0`, 1 without random
+/// defects), mass-specific impact energy (its `specific_energy_to_peak`; `½v²` from its speed in
+/// rows written before the energy columns), whether it broke (its largest fragment holds less
+/// than [`comminution::BROKEN_BELOW`] of its mass; two fragments or more where no damage field
+/// was saved) and its `t10` (from its damage field where saved, else its row).
+fn impact_breakage(
+    m: &Merged,
+    dmg: &BTreeMap<TestKey, Damage>,
+    bootstrap: u32,
+    seed: u64,
+) -> comminution::ImpactBreakage {
+    let tests: Vec<(f64, f64, bool, f64)> = m
+        .rows
+        .iter()
+        .filter(|r| r.ok())
+        .map(|r| {
+            let energy = if r.specific_energy_to_peak.is_finite() {
+                r.specific_energy_to_peak
+            } else {
+                0.5 * r.plate_speed * r.plate_speed
+            };
+            let d = dmg.get(&r.key());
+            let t10 = d.map_or(r.t10, |d| comminution::t_n_of(&d.sizes, d.node_count)[2]);
+            let broken = d.map_or(r.fragment_count >= 2, |d| {
+                let largest = d.sizes.iter().copied().max().unwrap_or(0);
+                (largest as f64) < comminution::BROKEN_BELOW * d.node_count as f64
+            });
+            (r.d_over_d0.unwrap_or(1.0), energy, broken, t10)
+        })
+        .collect();
+    comminution::impact_breakage(&tests, bootstrap, seed)
 }
 
 /// The value every item has (to rounding), `None` if they differ or there is none.
