@@ -217,6 +217,7 @@ const CASES: &[Case] = &[
         "snapshot_every_zero.ron",
         &["`output.snapshot_every`", "at least 1"],
     ),
+    range("movie_zero.ron", &["`output.movie`", "at least 1"]),
     range("defect_coinciding_ends.ron", &["`defects[1]`", "coincide"]),
     range(
         "defect_modulus_ratio_above_one.ron",

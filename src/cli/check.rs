@@ -92,6 +92,17 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         scene.contact.viscosity
     );
     println!("step cap         {}", scene.stop.max_steps);
+    if let Some(every) = scene.output.movie {
+        let (steps, what) = match crate::scene::estimate_duration(&scene, d) {
+            Some(e) => (e.steps.min(scene.stop.max_steps), "over the test length"),
+            None => (scene.stop.max_steps, "at most, over the step cap"),
+        };
+        println!(
+            "movie            {}: a frame every {every} steps and at the end, about {} frames {what}",
+            crate::output::MOVIE_FILE,
+            steps / every + 1
+        );
+    }
     for w in crate::scene::warnings(&scene, d) {
         println!("warning: {w}");
     }

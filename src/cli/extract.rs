@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::study::{StudyError, TestKey, runner::read_folder_study};
+use crate::study::{Plan, StudyError, TestKey, runner::read_folder_study};
 
 /// Arguments of `perigrain extract`.
 #[derive(Debug, clap::Args)]
@@ -24,6 +24,50 @@ pub struct ExtractArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The test that `--reference R`, or `--point P --sample S`, names in `plan` (clap has made sure
+/// that one of them is given, `--point` with `--sample`).
+///
+/// # Errors
+/// A message naming the study's range where the test is not in it.
+pub(super) fn test_key(
+    plan: &Plan,
+    reference: Option<usize>,
+    point: Option<usize>,
+    sample: Option<u32>,
+) -> Result<TestKey, String> {
+    let samples = plan.study.samples;
+    match (reference, point, sample) {
+        (Some(r), ..) if r < plan.references.len() => Ok(TestKey::Reference(r)),
+        (Some(r), ..) => Err(format!(
+            "--reference {r}: the study has {} reference test(s)",
+            plan.references.len()
+        )),
+        (None, Some(p), Some(s)) if p < plan.points.len() && s < samples => Ok(TestKey::Sample {
+            point: p,
+            sample: s,
+        }),
+        (None, Some(p), Some(s)) => Err(format!(
+            "--point {p} --sample {s}: the study has points 0 to {} and samples 0 to {}",
+            plan.points.len().saturating_sub(1),
+            samples.saturating_sub(1)
+        )),
+        _ => Err("give --point P --sample S, or --reference R".into()),
+    }
+}
+
+/// What a test is, in words: `point 2 (D/D0 = 4), sample 1` or `reference 0`.
+pub(super) fn describe(plan: &Plan, key: TestKey) -> String {
+    match key {
+        TestKey::Reference(r) => format!("reference {r}"),
+        TestKey::Sample { point, sample } => {
+            format!(
+                "point {point} ({}), sample {sample}",
+                plan.points[point].label
+            )
+        }
+    }
+}
+
 /// Runs `perigrain extract`.
 pub fn extract(args: &ExtractArgs) -> anyhow::Result<i32> {
     let fail = |e: StudyError| {
@@ -38,43 +82,19 @@ pub fn extract(args: &ExtractArgs) -> anyhow::Result<i32> {
         Ok(p) => p,
         Err(e) => return fail(e),
     };
-    let key = match (args.reference, args.point, args.sample) {
-        (Some(r), ..) if r < plan.references.len() => TestKey::Reference(r),
-        (Some(r), ..) => {
-            eprintln!(
-                "error: --reference {r}: the study has {} reference test(s)",
-                plan.references.len()
-            );
+    let key = match test_key(&plan, args.reference, args.point, args.sample) {
+        Ok(k) => k,
+        Err(message) => {
+            eprintln!("error: {message}");
             return Ok(super::EXIT_BAD_INPUT);
         }
-        (None, Some(p), Some(s)) if p < plan.points.len() && s < study.samples => TestKey::Sample {
-            point: p,
-            sample: s,
-        },
-        (None, Some(p), Some(s)) => {
-            eprintln!(
-                "error: --point {p} --sample {s}: the study has points 0 to {} and samples 0 to {}",
-                plan.points.len().saturating_sub(1),
-                study.samples.saturating_sub(1)
-            );
-            return Ok(super::EXIT_BAD_INPUT);
-        }
-        _ => unreachable!("clap requires --point with --sample, or --reference"),
     };
     let scene = plan.scene(key);
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| args.dir.join("extract").join(format!("{}.ron", scene.name)));
-    let what = match key {
-        TestKey::Reference(r) => format!("reference {r}"),
-        TestKey::Sample { point, sample } => {
-            format!(
-                "point {point} ({}), sample {sample}",
-                plan.points[point].label
-            )
-        }
-    };
+    let what = describe(&plan, key);
     let text = format!(
         "// {what} of the study in {}: seed {}. Rerun with `perigrain run {}`.\n{}\n",
         args.dir.display(),

@@ -1,9 +1,10 @@
-//! Command line: `perigrain run | check | study | report | extract | validate`. The only place that uses
+//! Command line: `perigrain run | check | study | report | extract | preview | validate`. The only place that uses
 //! `anyhow`; library errors become one message and exit status 2 (bad input: scenes, studies,
 //! checkpoints) or 1 (a run that failed).
 
 mod check;
 mod extract;
+mod preview;
 mod report;
 mod run;
 mod study;
@@ -42,6 +43,8 @@ enum Command {
     Report(report::ReportArgs),
     /// Write one test of a study folder as a standalone scene file, to rerun it with `run`.
     Extract(extract::ExtractArgs),
+    /// Draw a study's damage field (a 16-bit PNG of `DIR/damage/`) as a picture to look at.
+    Preview(preview::PreviewArgs),
     /// Run the verification suite: measured vs expected for ten cases, validation.json and plots.
     Validate(validate::ValidateArgs),
 }
@@ -79,6 +82,7 @@ pub fn main() -> i32 {
         Command::Study(args) => study::study(&args),
         Command::Report(args) => report::report(&args),
         Command::Extract(args) => extract::extract(&args),
+        Command::Preview(args) => preview::preview(&args),
         Command::Validate(args) => validate::validate(&args),
     };
     match result {

@@ -49,9 +49,11 @@ fn snapshot_file(step: u64) -> String {
     format!("snapshot_{step:08}.vtu")
 }
 
-/// Whether `name` is a snapshot file or the series of an earlier run.
-fn is_snapshot_output(name: &str) -> bool {
+/// Whether `name` is a snapshot file, the series or the movie (or its frames) of an earlier run.
+fn is_earlier_output(name: &str) -> bool {
     name == SNAPSHOT_SERIES
+        || name == output::MOVIE_FILE
+        || name == output::FRAMES_FILE
         || name
             .strip_prefix("snapshot_")
             .and_then(|rest| rest.strip_suffix(".vtu"))
@@ -79,6 +81,37 @@ struct Prepared {
     checkpoint_every: Option<u64>,
     /// Stepping wall time of the run before this process (s): nonzero when resumed.
     wall_before: f64,
+    /// The movie's frames so far, with `output.movie`.
+    movie: Option<output::FrameLog>,
+}
+
+/// The movie's frame log of a fresh run (`output.movie: Some(N)`).
+fn new_movie(sim: &Sim, out: &Path) -> anyhow::Result<Option<output::FrameLog>> {
+    let Some(every) = sim.scene().output.movie else {
+        return Ok(None);
+    };
+    let path = out.join(output::FRAMES_FILE);
+    let log = output::FrameLog::create(&path, sim.body().0.len(), every)
+        .with_context(|| format!("cannot create {}", path.display()))?;
+    Ok(Some(log))
+}
+
+/// Appends the frame of the current step to the movie.
+fn push_frame(log: &mut output::FrameLog, sim: &Sim, out: &Path) -> anyhow::Result<()> {
+    let clock = sim.clock();
+    let rec = sim.world.resource::<Recorder>();
+    let head = output::FrameHead {
+        step: clock.step,
+        time: clock.time,
+        displacement: rec.last_displacement,
+        force: rec.last_force,
+    };
+    log.push(head, &sim.body().1.damage()).with_context(|| {
+        format!(
+            "cannot write a frame of the movie, {}",
+            out.join(output::FRAMES_FILE).display()
+        )
+    })
 }
 
 /// A fresh run: the scene's world, its output folder made, the scene stored beside the outputs and
@@ -102,7 +135,7 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
     {
         let entry =
             entry.with_context(|| format!("cannot list output folder {}", out.display()))?;
-        if entry.file_name().to_str().is_some_and(is_snapshot_output) {
+        if entry.file_name().to_str().is_some_and(is_earlier_output) {
             stale.push(entry.path());
         }
     }
@@ -124,11 +157,13 @@ fn fresh(args: &RunArgs) -> anyhow::Result<Prepared> {
         "the scene does not survive writing it as RON; cannot store it for --resume"
     );
     checkpoint::write_durably(&out.join(checkpoint::SCENE_FILE), text.as_bytes())?;
+    let movie = new_movie(&sim, &out)?;
     Ok(Prepared {
         sim,
         out,
         checkpoint_every: args.checkpoint_every,
         wall_before: 0.0,
+        movie,
     })
 }
 
@@ -143,11 +178,32 @@ fn resumed(dir: &Path, args: &RunArgs) -> anyhow::Result<Prepared> {
         meta.step,
         dir.join(checkpoint::CHECKPOINT_FILE).display()
     );
+    // The frames up to the checkpoint were on disk before it was written; any later ones are
+    // dropped. Without them the movie starts again after the checkpoint.
+    let movie = match scene.output.movie {
+        None => None,
+        Some(every) => {
+            let path = dir.join(output::FRAMES_FILE);
+            match output::FrameLog::resume(&path, sim.body().0.len(), every, meta.step) {
+                Ok(log) => Some(log),
+                Err(why) => {
+                    eprintln!(
+                        "warning: the movie's frames up to step {} cannot be kept ({why}): {} will start after step {}",
+                        meta.step,
+                        output::MOVIE_FILE,
+                        meta.step
+                    );
+                    new_movie(&sim, dir)?
+                }
+            }
+        }
+    };
     Ok(Prepared {
         sim,
         out: dir.into(),
         checkpoint_every: args.checkpoint_every.or(Some(meta.checkpoint_every)),
         wall_before: meta.wall_seconds,
+        movie,
     })
 }
 
@@ -161,6 +217,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             out,
             checkpoint_every,
             wall_before,
+            mut movie,
         } = match &args.resume {
             Some(dir) => resumed(dir, args)?,
             None => fresh(args)?,
@@ -223,10 +280,20 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             {
                 snapshot(&sim, every)?;
             }
+            if let Some(log) = &mut movie
+                && step.is_multiple_of(log.every())
+            {
+                push_frame(log, &sim, &out)?;
+            }
             if let Some(every) = checkpoint_every
                 && step.is_multiple_of(every)
                 && sim.ended().is_none()
             {
+                if let Some(log) = &mut movie {
+                    log.sync().with_context(|| {
+                        format!("cannot write {}", out.join(output::FRAMES_FILE).display())
+                    })?;
+                }
                 let wall = wall_before + start.elapsed().as_secs_f64();
                 checkpoint::save(&out, &mut sim, every, wall)?;
             }
@@ -242,7 +309,18 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
             output::write_pvd(&out.join(SNAPSHOT_SERIES), &files)
                 .with_context(|| format!("cannot write {}", out.join(SNAPSHOT_SERIES).display()))?;
         }
+        let movie = match movie {
+            Some(log) => Some(write_movie(log, &sim, &out)?),
+            None => None,
+        };
         print_results(reason, &r, &summary, wall, threads);
+        if let Some((frames, bytes)) = movie {
+            println!(
+                "movie             {} ({frames} frames, {:.0} kB)",
+                out.join(output::MOVIE_FILE).display(),
+                bytes as f64 / 1e3
+            );
+        }
         if let Some(f) = &r.failure {
             eprintln!(
                 "error: the run failed: {f}; outputs so far are in {} (marked failed)",
@@ -252,6 +330,25 @@ pub fn run(args: &RunArgs) -> anyhow::Result<i32> {
         }
         Ok(0)
     })
+}
+
+/// Adds the last state to the movie (unless it is a frame's already), draws the movie from its
+/// frames and deletes them; returns the frames and the movie's bytes.
+fn write_movie(mut log: output::FrameLog, sim: &Sim, out: &Path) -> anyhow::Result<(u64, u64)> {
+    let step = sim.clock().step;
+    if log.last_step() != Some(step) {
+        push_frame(&mut log, sim, out)?;
+    }
+    let frames = out.join(output::FRAMES_FILE);
+    let movie = out.join(output::MOVIE_FILE);
+    log.finish()
+        .with_context(|| format!("cannot write {}", frames.display()))?;
+    let rec = sim.world.resource::<Recorder>();
+    let count = output::write_movie(&frames, &movie, lattice(sim), &rec.samples)
+        .with_context(|| format!("cannot write {}", movie.display()))?;
+    std::fs::remove_file(&frames).with_context(|| format!("cannot remove {}", frames.display()))?;
+    let bytes = std::fs::metadata(&movie).map_or(0, |m| m.len());
+    Ok((count, bytes))
 }
 
 fn print_results(
@@ -333,8 +430,13 @@ pub fn write_outputs(
     let lattice = lattice(sim);
     output::write_damage_png(&out.join("damage.png"), lattice, &r.damage)
         .with_context(|| ctx("damage.png"))?;
-    output::write_fragments_png(&out.join("fragments.png"), lattice, &r.fragments)
-        .with_context(|| ctx("fragments.png"))?;
+    output::write_fragments_png(
+        &out.join("fragments.png"),
+        lattice,
+        &r.fragments,
+        sim.scene().output.damage_threshold,
+    )
+    .with_context(|| ctx("fragments.png"))?;
     output::write_vtu(&out.join("final.vtu"), nodes, r).with_context(|| ctx("final.vtu"))?;
     Ok(())
 }
@@ -366,7 +468,8 @@ mod tests {
         assert_eq!(files[1].1, 1000.0 * 1e-8);
         // A run ending on a snapshot's step lists that snapshot once, not the same state twice.
         assert_eq!(series(500, 1000, 1e-8, true).len(), 2);
-        assert!(is_snapshot_output("snapshot_00000500.vtu") && is_snapshot_output("snapshots.pvd"));
-        assert!(!is_snapshot_output("snapshot_notes.vtu") && !is_snapshot_output("final.vtu"));
+        assert!(is_earlier_output("snapshot_00000500.vtu") && is_earlier_output("snapshots.pvd"));
+        assert!(!is_earlier_output("snapshot_notes.vtu") && !is_earlier_output("final.vtu"));
+        assert!(is_earlier_output("movie.gif") && is_earlier_output("movie.frames"));
     }
 }

@@ -499,6 +499,12 @@ pub struct OutputSpec {
     /// set, single nodes included). Smaller sets join the fines with the crack nodes.
     #[serde(default = "default_min_fragment_nodes")]
     pub min_fragment_nodes: usize,
+    /// Write `movie.gif`, the damage field and the force–displacement curve, with a frame every
+    /// this many steps and one at the last state (default `None`: no movie). Left out of the
+    /// written scene when `None`, so the scenes (and checkpoints) of runs without a movie are
+    /// what they were before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub movie: Option<u64>,
 }
 
 fn default_min_fragment_nodes() -> usize {
@@ -519,6 +525,7 @@ impl Default for OutputSpec {
             snapshot_every: None,
             damage_threshold: default_threshold(),
             min_fragment_nodes: default_min_fragment_nodes(),
+            movie: None,
         }
     }
 }

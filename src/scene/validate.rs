@@ -299,6 +299,9 @@ impl Scene {
                 "expected at least 1 (or None)",
             ));
         }
+        if self.output.movie == Some(0) {
+            return Err(bad("output.movie", "expected at least 1 (or None)"));
+        }
         fraction("output.damage_threshold", self.output.damage_threshold)?;
 
         let derived = Derived::new(self);

@@ -11,9 +11,16 @@ const MIN_LOADING_TRANSITS: f64 = 10.0;
 /// often millimetres written as metres than a boulder.
 pub const MAX_PLAUSIBLE_DIAMETER: f64 = 1.0;
 
+/// Frames of a movie (`output.movie`) above which a scene is warned about: a viewer plays 200
+/// frames in 16 s, and until the run ends each frame keeps a byte per node on disk.
+pub const MAX_MOVIE_FRAMES: u64 = 200;
+/// The movie's frame rate (frames per second), as `src/output/movie.rs` writes it.
+const MOVIE_FPS: f64 = 12.5;
+
 /// The warnings of `scene`, whose derived quantities are `d`.
 pub fn warnings(scene: &Scene, d: &Derived) -> Vec<String> {
     let mut out = Vec::new();
+    out.extend(movie_warning(scene, d));
     if let Body::Disk { diameter, .. } = scene.body
         && diameter > MAX_PLAUSIBLE_DIAMETER
     {
@@ -37,6 +44,32 @@ pub fn warnings(scene: &Scene, d: &Derived) -> Vec<String> {
             .warnings(&d.figures(scene), d.loading_time),
     );
     out
+}
+
+/// A movie of more than [`MAX_MOVIE_FRAMES`] frames over the estimated test length (or the step
+/// cap, for a loading without an estimate). The frames are what the scene asks for: the run
+/// writes them all.
+fn movie_warning(scene: &Scene, d: &Derived) -> Option<String> {
+    let every = scene.output.movie?;
+    let (steps, what) = match super::estimate_duration(scene, d) {
+        Some(e) => (
+            e.steps.min(scene.stop.max_steps),
+            "the estimated test length",
+        ),
+        None => (
+            scene.stop.max_steps,
+            "the step cap (no estimate for this loading)",
+        ),
+    };
+    let frames = steps / every.max(1) + 1;
+    (frames > MAX_MOVIE_FRAMES).then(|| {
+        let disk = (frames * scene.footprint().nodes) as f64 / 1e6;
+        format!(
+            "`output.movie: Some({every})` makes about {frames} frames over {what}, {steps} steps (more than {MAX_MOVIE_FRAMES}): {:.0} s of movie, and {disk:.0} MB of frames on disk (a byte per node and frame) until the run ends; `Some({})` would make about 100",
+            frames as f64 / MOVIE_FPS,
+            steps.div_ceil(100).max(1)
+        )
+    })
 }
 
 /// Defects longer than the particle, and defects too short to be cracks on this grid. The
@@ -121,6 +154,21 @@ mod tests {
         let w = of(&s);
         assert!(
             w.len() == 1 && w[0].starts_with("95 of 97 defects are shorter than the horizon"),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_movie_of_too_many_frames_is_flagged() {
+        let mut s = crate::scene::from_str(include_str!("../../scenes/brazilian.ron")).unwrap();
+        s.output.movie = Some(100);
+        assert_eq!(of(&s), Vec::<String>::new());
+        s.output.movie = Some(10);
+        let w = of(&s);
+        assert!(
+            w.len() == 1
+                && w[0].starts_with("`output.movie: Some(10)` makes about 8")
+                && w[0].contains("the estimated test length"),
             "{w:?}"
         );
     }
