@@ -86,8 +86,17 @@ def damage_of(field: np.ndarray):
     return d, node
 
 
-def fragments_square(d: np.ndarray, node: np.ndarray, threshold: float) -> int:
-    """Connected sets (4-neighbours: the square grid's nearest) of nodes with damage below T."""
+# Nearest neighbours in grid cells (the damage PNG's pixels): 4 on the square grid, 6 on the
+# triangular lattice, whose cell (i, j) sits at ((i + j/2)·a, j·a·√3/2).
+NEIGHBOURS = {
+    "square": ((1, 0), (-1, 0), (0, 1), (0, -1)),
+    "triangular": ((1, 0), (-1, 0), (0, 1), (0, -1), (-1, 1), (1, -1)),
+}
+
+
+def fragments(d: np.ndarray, node: np.ndarray, threshold: float, lattice: str) -> int:
+    """Connected sets of nodes with damage below T, nearest neighbours connected (what perigrain's
+    flood fill counts, single nodes included)."""
     keep = node & (np.nan_to_num(d, nan=1.0) < threshold)
     seen = np.zeros_like(keep)
     count = 0
@@ -99,7 +108,8 @@ def fragments_square(d: np.ndarray, node: np.ndarray, threshold: float) -> int:
         todo = deque([(y, x)])
         while todo:
             cy, cx = todo.popleft()
-            for ny, nx in ((cy - 1, cx), (cy + 1, cx), (cy, cx - 1), (cy, cx + 1)):
+            for di, dj in NEIGHBOURS[lattice]:
+                ny, nx = cy + dj, cx + di
                 if 0 <= ny < keep.shape[0] and 0 <= nx < keep.shape[1] and keep[ny, nx] and not seen[ny, nx]:
                     seen[ny, nx] = True
                     todo.append((ny, nx))
@@ -133,22 +143,25 @@ def main() -> None:
     print(f"study {fits['study']}: {len(ok)} tests, mean σ_t/σ_th per point "
           + ", ".join(f"{p['label']} {p['mean_sigma_ratio']:.4f}" for p in fits["points"]))
 
-    # The damage fields decode exactly: on the square grid, the fragments found on the decoded
-    # field at the study's T are the runs' own count.
-    # The lattice: named in the base scene, or the square grid of a version-1 scene naming none.
+    # The damage fields decode exactly: the fragments found on the decoded field at the study's T
+    # are the runs' own count. The lattice: named in the base scene, or the square grid of a
+    # version-1 scene naming none (the triangular lattice from version 2 on).
     study_ron = (args.study / "study.ron").read_text()
     base_version = re.search(r"Scene\(\s*version: (\d+)", study_ron)
-    square = "Square" in study_ron or ("lattice:" not in study_ron and base_version and base_version.group(1) == "1")
+    named = re.search(r"lattice: (?:Some\()?(Square|Triangular)", study_ron)
+    if named:
+        lattice = named.group(1).lower()
+    else:
+        lattice = "square" if base_version and base_version.group(1) == "1" else "triangular"
     checked = 0
     for _, row in ok.head(20).iterrows():
         field = read_png_16(args.study / "damage" / f"p{int(row['point']):03d}_s{int(row['sample']):05d}.png")
         d, node = damage_of(field)
         assert np.nanmax(d) <= 1.0 and np.nanmin(d) >= 0.0
-        if square:
-            n = fragments_square(d, node, fits["damage_threshold"])
-            assert n == row["fragment_count"], (row["point"], row["sample"], n, row["fragment_count"])
-            checked += 1
-    print(f"damage fields: 20 decoded, {checked} fragment counts equal to tests.csv's")
+        n = fragments(d, node, fits["damage_threshold"], lattice)
+        assert n == row["fragment_count"], (row["point"], row["sample"], n, row["fragment_count"])
+        checked += 1
+    print(f"damage fields ({lattice} lattice): {checked} decoded, their fragment counts equal to tests.csv's")
 
     # One figure redrawn: the last decoded damage field, grey levels, as a PNG.
     img = np.where(node, 255 - np.round(255 * np.nan_to_num(d)), 255).astype(np.uint8)

@@ -22,6 +22,11 @@ use crate::saved_state::Saved;
 use crate::systems::contact::{plate_contact, tangential_spring_energy};
 use crate::systems::damping::viscous_damping;
 
+/// One plate's last step, as the ledger keeps it: the plate (an entity, or its bits in a
+/// checkpoint), each node's normal and tangential contact force, and each node's tangential
+/// spring.
+type PlateStep<P> = (P, Vec<Vector>, Vec<Vector>, Vec<Real>);
+
 /// Running totals of the work done on one body (J per unit thickness), and the last step's
 /// forces they integrate from.
 #[derive(Resource, Debug, Clone)]
@@ -42,7 +47,7 @@ pub struct EnergyLedger {
     prev_damping: Vec<Vector>,
     /// Per plate: its entity, the last normal and tangential contact force of each node, and
     /// each node's tangential spring.
-    prev_contact: Vec<(Entity, Vec<Vector>, Vec<Vector>, Vec<Real>)>,
+    prev_contact: Vec<PlateStep<Entity>>,
     scratch: Vec<Vector>,
     chunks: Vec<[PlateForce; crate::systems::contact::PLATES_PER_PASS]>,
 }
@@ -55,7 +60,7 @@ pub struct LedgerState {
     totals: [Real; 4],
     prev_pos: Vec<Vector>,
     prev_damping: Vec<Vector>,
-    prev_contact: Vec<(u64, Vec<Vector>, Vec<Vector>, Vec<Real>)>,
+    prev_contact: Vec<PlateStep<u64>>,
 }
 
 impl EnergyLedger {

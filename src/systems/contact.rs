@@ -163,6 +163,10 @@ fn contact_chunk(
     out
 }
 
+/// The plates of a step in their query order, their copies for the kernel, and their reactions:
+/// buffers the contact system keeps between steps.
+type PlateLists = (Vec<(Entity, Plate)>, Vec<Plate>, Vec<PlateForce>);
+
 /// Applies every plate's contact to every body, in one pass over each body's nodes, and stores
 /// each plate's reaction. Plates are taken in entity order, the order of each body's
 /// [`ContactSlip`] (sized here on the first step).
@@ -176,7 +180,7 @@ pub fn apply_plate_contact(
     )>,
     mut plates: Query<(Entity, &Plate, &mut PlateForce)>,
     mut scratch: Local<Vec<[PlateForce; PLATES_PER_PASS]>>,
-    mut list: Local<(Vec<(Entity, Plate)>, Vec<Plate>, Vec<PlateForce>)>,
+    mut list: Local<PlateLists>,
 ) {
     let (order, list, sums) = &mut *list;
     order.clear();
