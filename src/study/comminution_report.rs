@@ -35,15 +35,14 @@ pub fn write(
         .filter(|s| !s.tests.is_empty())
         .cloned()
         .collect();
+    // The breakage functions' file is also the data of their figure.
+    let functions = breakage_functions_csv(&with_fields);
     if !with_fields.is_empty() {
         write_atomic(
             &out.join(BREAKAGE_MATRIX_CSV),
             breakage_matrix_csv(&with_fields).as_bytes(),
         )?;
-        write_atomic(
-            &out.join(BREAKAGE_FUNCTIONS_CSV),
-            breakage_functions_csv(&with_fields).as_bytes(),
-        )?;
+        write_atomic(&out.join(BREAKAGE_FUNCTIONS_CSV), functions.as_bytes())?;
     }
     if let Some(master) = &c.master_curve {
         let mut series = Vec::new();
@@ -103,7 +102,6 @@ pub fn write(
     }
     if !with_fields.is_empty() {
         let mut series = Vec::new();
-        let functions = breakage_functions_csv(&with_fields);
         let rows: Vec<Vec<f64>> = functions
             .lines()
             .skip(1)
