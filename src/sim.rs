@@ -5,9 +5,9 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor
 use bevy_ecs::system::ScheduleSystem;
 
 use crate::analysis::{self, TestResults};
-use crate::components::{Bonds, Nodes};
+use crate::components::{Bonds, Lattice, Nodes};
 use crate::resources::{Clock, EndReason, Status};
-use crate::scene::{Derived, Scene, SceneError};
+use crate::scene::{Body, Derived, Scene, SceneError};
 pub use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems};
 use crate::systems::{contact, damping, end_of_test, failure, forces, integrate};
 
@@ -211,6 +211,20 @@ impl Sim {
         if let Some(e) = self.scene.loading.spec().input_energy(&self.world) {
             r.energy_to_peak = Some(e);
             r.energy_total = Some(e);
+        }
+        if matches!(self.scene.body, Body::Disk { .. }) {
+            let lattice = self
+                .world
+                .entity(self.body)
+                .get::<Lattice>()
+                .expect("the body has a lattice");
+            r.crack_pattern = analysis::crack_pattern(analysis::CrackInput {
+                lattice,
+                damage: &r.damage,
+                threshold: self.scene.output.damage_threshold,
+                rotation: lattice.rotation,
+                horizon_over_dx: d.horizon / d.spacing,
+            });
         }
         r
     }

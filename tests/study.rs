@@ -159,6 +159,27 @@ fn tiny_study_runs_end_to_end_and_reruns_nothing() {
     for f in ["breakage_probability", "breakage_functions"] {
         assert!(md.contains(&format!("figures/{f}.png")), "{f}");
     }
+    // The crack patterns: a row per broken test, each a crack from plate to plate that is
+    // straight within a few percent (a Brazilian disk splits along its loaded diameter), per
+    // point in fits.json and in the report.
+    let cracks = std::fs::read_to_string(dir.join("crack_patterns.csv")).unwrap();
+    let header: Vec<&str> = cracks.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let broken = rows(&dir, table::TESTS_CSV)
+        .iter()
+        .filter(|r| r.broken_bonds > 0)
+        .count();
+    assert_eq!(cracks.lines().count() - 1, broken);
+    for line in cracks.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let tortuosity: f64 = f[col("tortuosity")].parse().unwrap();
+        let deviation: f64 = f[col("deviation_over_r")].parse().unwrap();
+        assert_eq!(f[col("joins_plates")], "true", "{line}");
+        assert!((1.0..1.3).contains(&tortuosity), "{line}");
+        assert!(deviation < 0.3, "{line}");
+    }
+    assert_eq!(fits["crack_patterns"].as_array().unwrap().len(), 3);
+    assert!(md.contains("## Crack patterns") && md.contains("figures/crack_tortuosity.png"));
     // A rerun finds every test done.
     let plan = Study::load(Path::new(TINY)).unwrap().plan().unwrap();
     let again = study::run_study(&plan, &dir, &quiet()).unwrap();

@@ -2,11 +2,13 @@
 //! gathers what a run reports.
 
 mod crack;
+mod crack_pattern;
 mod energy;
 mod fragments;
 mod stress;
 
 pub use crack::bonds_cut_per_length;
+pub use crack_pattern::{CrackInput, CrackPattern, crack_pattern};
 pub use energy::{kinetic_energy, strain_energy};
 pub use fragments::{Fragments, flood_fill};
 pub use stress::virial_stress;
@@ -63,6 +65,9 @@ pub struct TestResults {
     /// cut of unit length crosses, averaged over directions ([`bonds_cut_per_length`]). `NaN`
     /// until [`crate::sim::Sim::results`] fills it in.
     pub crack_length: f64,
+    /// The crack's shape ([`crack_pattern`]) for a disk with a crack; `None` otherwise, and
+    /// until [`crate::sim::Sim::results`] fills it in.
+    pub crack_pattern: Option<CrackPattern>,
 }
 
 /// The sizes of the `t_n` family: `t_n` is the mass fraction finer than `1/n` of the original
@@ -135,5 +140,6 @@ pub fn results(
         energy_to_peak: recorder.work_at_peak,
         energy_total: recorder.work,
         crack_length: f64::NAN,
+        crack_pattern: None,
     }
 }

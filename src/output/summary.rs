@@ -68,6 +68,9 @@ pub struct Summary {
     pub specific_energy_total: Option<f64>,
     /// Crack length the broken bonds stand for, over `D` (docs/MODEL.md §4).
     pub crack_length_over_d: f64,
+    /// The crack's shape in a disk (docs/MODEL.md §4): the main crack's path, its deviation
+    /// from the loading axis, its branches; null without a crack or for other bodies.
+    pub crack_pattern: Option<crate::analysis::CrackPattern>,
     /// Bonds broken.
     pub broken_bonds: u64,
     /// Step of the first bond failure.
@@ -147,6 +150,7 @@ impl Summary {
             specific_energy_to_peak: r.specific_energy_to_peak(),
             specific_energy_total: r.specific_energy_total(),
             crack_length_over_d: r.crack_length / sim.scene().body.size(),
+            crack_pattern: r.crack_pattern.clone(),
             broken_bonds: r.broken_bonds,
             first_break_step: r.first_break.map(|f| f.0),
             first_break_over_radius: r

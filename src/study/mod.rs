@@ -16,6 +16,7 @@
 pub mod breakage;
 pub mod comminution;
 pub mod comminution_report;
+pub mod crack_report;
 pub mod damage;
 pub mod figures;
 mod merge;

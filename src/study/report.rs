@@ -16,6 +16,7 @@ use super::StudyError;
 use super::breakage::{BreakageBracket, breakage_bracket};
 use super::comminution::{self, Comminution, SizeInput};
 use super::comminution_report;
+use super::crack_report::{self, CrackPointFit, CrackTest};
 use super::damage::DamageField;
 use super::figures::{self, Chart, Series, Style, WeibullPanel};
 pub use super::merge::{Merged, merge};
@@ -209,6 +210,11 @@ pub struct Fits {
     /// What the comminution analyses were made from (the report's CSV files are made from it).
     #[serde(skip)]
     pub comminution_inputs: Vec<SizeInput>,
+    /// The crack patterns per point (docs/MODEL.md §4), from the damage fields.
+    pub crack_patterns: Vec<CrackPointFit>,
+    /// Each test's crack pattern (`crack_patterns.csv`).
+    #[serde(skip)]
+    pub crack_tests: Vec<CrackTest>,
 }
 
 /// What [`make_report`] wrote.
@@ -224,6 +230,7 @@ struct Damage {
     counts: Vec<usize>,
     sizes: Vec<usize>,
     node_count: usize,
+    crack: Option<crate::analysis::CrackPattern>,
 }
 
 impl Damage {
@@ -235,18 +242,18 @@ impl Damage {
 }
 
 fn damage_analysis(m: &Merged, thresholds: &[f64], t_scene: f64) -> BTreeMap<TestKey, Damage> {
-    let keys: Vec<(TestKey, PathBuf)> = m
+    let keys: Vec<(TestKey, PathBuf, f64)> = m
         .rows
         .iter()
         .filter(|r| r.ok())
         .filter_map(|r| {
             m.damage
                 .get(&r.key())
-                .map(|d| (r.key(), d.join(damage_path(r.key()))))
+                .map(|d| (r.key(), d.join(damage_path(r.key())), r.grid_rotation))
         })
         .collect();
     keys.par_iter()
-        .filter_map(|(key, path)| {
+        .filter_map(|(key, path, rotation)| {
             let scene = match key {
                 TestKey::Sample { point, .. } => &m.plan.points[*point].scene,
                 TestKey::Reference(r) => &m.plan.references[*r],
@@ -260,12 +267,25 @@ fn damage_analysis(m: &Merged, thresholds: &[f64], t_scene: f64) -> BTreeMap<Tes
                 .map(|&t| flood_fill(&field.lattice, &d, t).count())
                 .collect();
             let f = flood_fill(&field.lattice, &d, t_scene).at_least(min_nodes);
+            let theta = rotation.to_radians();
+            let crack = matches!(scene.body, crate::scene::Body::Disk { .. })
+                .then(|| {
+                    crate::analysis::crack_pattern(crate::analysis::CrackInput {
+                        lattice: &field.lattice,
+                        damage: &d,
+                        threshold: t_scene,
+                        rotation: (theta.cos(), theta.sin()),
+                        horizon_over_dx: scene.body.horizon_factor(),
+                    })
+                })
+                .flatten();
             Some((
                 *key,
                 Damage {
                     counts,
                     sizes: f.sizes,
                     node_count: f.node_count,
+                    crack,
                 },
             ))
         })
@@ -346,6 +366,8 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
     };
     let mut pooled: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     let mut comminution_inputs: Vec<SizeInput> = Vec::new();
+    let mut crack_tests: Vec<CrackTest> = Vec::new();
+    let mut crack_patterns: Vec<CrackPointFit> = Vec::new();
     let points: Vec<PointFit> = plan
         .points
         .iter()
@@ -389,6 +411,15 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 ),
             });
             pooled.insert(p.index, sizes);
+            let cracks: Vec<CrackTest> = ok
+                .iter()
+                .filter_map(|r| {
+                    let crack = dmg.get(&r.key())?.crack.clone()?;
+                    Some(CrackTest::new(r, crack, &p.scene))
+                })
+                .collect();
+            crack_patterns.extend(crack_report::point_fit(p, &cracks));
+            crack_tests.extend(cracks);
             comminution_inputs.push(SizeInput {
                 label: p.label.clone(),
                 size: p.d_over_d0().unwrap_or(1.0),
@@ -481,6 +512,8 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         analyses: study.analyses.clone(),
         comminution,
         comminution_inputs,
+        crack_patterns,
+        crack_tests,
     };
     (fits, pooled)
 }
@@ -645,6 +678,28 @@ pub fn make_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, StudyE
         made.extend(comminution_report::write(
             c,
             &fits.comminution_inputs,
+            out,
+            &fig_dir,
+        )?);
+    }
+    if !fits.crack_tests.is_empty() {
+        let x_label = m.plan.study.sweep.first().map_or("point", |a| a.name());
+        let log_x = matches!(
+            m.plan.study.sweep.first(),
+            Some(super::spec::Axis::DOverD0(_))
+        );
+        let x = |point: usize| {
+            let p = &m.plan.points[point];
+            (
+                p.values.first().map_or(0.0, |v| v.as_f64()),
+                p.series.clone(),
+            )
+        };
+        made.extend(crack_report::write(
+            &fits.crack_patterns,
+            &fits.crack_tests,
+            x,
+            (x_label, log_x),
             out,
             &fig_dir,
         )?);
@@ -1170,6 +1225,7 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
         let has_matrix = fits.comminution_inputs.iter().any(|i| !i.tests.is_empty());
         s.push_str(&comminution_report::markdown(c, has_matrix));
     }
+    s.push_str(&crack_report::markdown(&fits.crack_patterns));
     let _ = writeln!(s, "## Figures\n");
     for (name, caption) in made {
         let _ = writeln!(
