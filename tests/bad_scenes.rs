@@ -308,6 +308,32 @@ const CASES: &[Case] = &[
             "above 1e100",
         ],
     ),
+    range(
+        "defect_orientation_negative_spread.ron",
+        &["`defects.orientation.Aligned.spread`", "≥ 0", "got -5"],
+    ),
+    range(
+        "defect_orientation_nan_spread.ron",
+        &["`defects.orientation.Aligned.spread`", "finite", "got nan"],
+    ),
+    range(
+        "defect_orientation_infinite_mean.ron",
+        &["`defects.orientation.Aligned.mean`", "finite", "got inf"],
+    ),
+    parse(
+        "defect_orientation_unknown_law.ron",
+        13,
+        &[
+            "unexpected variant",
+            "`isotropic`",
+            "`uniform`",
+            "`aligned`",
+        ],
+    ),
+    range(
+        "defect_rotation_out_of_range.ron",
+        &["`defects.rotation`", "±360", "got 400"],
+    ),
 ];
 
 fn perigrain(args: &[&str]) -> Output {

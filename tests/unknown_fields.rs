@@ -17,8 +17,8 @@ use std::path::Path;
 
 use perigrain::checkpoint::scene_text;
 use perigrain::scene::{
-    self, Approach, Body, DefectSpec, Defects, LengthLaw, Loading, Normal, Scene, SceneError,
-    TimeStepSpec,
+    self, Approach, Body, DefectSpec, Defects, LengthLaw, Loading, Normal, OrientationLaw, Scene,
+    SceneError, TimeStepSpec,
 };
 
 const UNKNOWN: &str = "zz_not_a_field";
@@ -42,6 +42,8 @@ fn scenes() -> Vec<Scene> {
             mean: 0.2,
             std: 0.005,
         },
+        orientation: OrientationLaw::Uniform,
+        rotation: 0.0,
     };
     brazilian.loading = Loading::Brazilian(BrazilianSpec {
         plate_speed: 0.25,
@@ -63,7 +65,22 @@ fn scenes() -> Vec<Scene> {
         }
         s
     };
+    // An aligned population (`OrientationLaw::Aligned`, a struct variant), turned.
+    let mut aligned = brazilian.clone();
+    if let Defects::Random {
+        orientation,
+        rotation,
+        ..
+    } = &mut aligned.defects
+    {
+        *orientation = OrientationLaw::Aligned {
+            mean: 90.0,
+            spread: 5.0,
+        };
+        *rotation = -30.0;
+    }
     let lengths = [
+        aligned,
         with_lengths(LengthLaw::LogNormal {
             mean: 0.035,
             std: 0.005,
@@ -265,6 +282,7 @@ fn every_struct_of_the_format_refuses_an_unknown_field() {
         "Impact",
         "LogNormal",
         "PowerLaw",
+        "Aligned",
     ] {
         assert!(
             declared_types().contains(t),

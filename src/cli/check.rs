@@ -29,6 +29,8 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
     if let crate::scene::Defects::Random {
         d_over_d0,
         length_over_d0: law,
+        orientation,
+        rotation,
         ..
     } = scene.defects
     {
@@ -39,6 +41,10 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
             law.mean(),
             law.std(),
             mean / d.spacing
+        );
+        println!(
+            "defect angles    {} (degrees to the x axis), the population turned by {rotation} degrees",
+            orientation.label()
         );
     }
     println!("spacing dx       {:.6e} m", d.spacing);

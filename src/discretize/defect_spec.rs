@@ -25,7 +25,8 @@ pub enum Defects {
     None,
     /// The reference study's random population (docs/MODEL.md §2, §5), scaled with the particle size
     /// `D/D0`: the count in the circumscribing square is Poisson with mean `count_at_d0·(D/D0)²`,
-    /// centres uniform in the square, orientations uniform, lengths drawn from a [`LengthLaw`] in units of `D0`
+    /// centres uniform in the square, orientations from an [`OrientationLaw`] (uniform by
+    /// default), lengths drawn from a [`LengthLaw`] in units of `D0`
     /// (so `ℓ/D = (ℓ/D0)/(D/D0)`), modulus ratios `E_d/E` `Normal`.
     Random {
         /// Particle size relative to the reference size, `D/D0`.
@@ -39,9 +40,61 @@ pub enum Defects {
         /// (0 with std 0: cracks), draws above 1 clamped to 1, since the time step's bound assumes
         /// defects only weaken bonds.
         modulus_ratio: Normal,
+        /// The law of the defect orientations (default `Uniform`). Left out of the text while
+        /// `Uniform`, so scenes and studies written before it serialize as they did (a study
+        /// folder compares its `study.ron` line by line).
+        #[serde(default, skip_serializing_if = "OrientationLaw::is_uniform")]
+        orientation: OrientationLaw,
+        /// Angle (degrees, counter-clockwise, within ±360) by which the drawn population is turned
+        /// about the disk's centre, centres and orientations alike (default 0, left out of the
+        /// text while 0): the same particle under a turned loading, what a study's `LoadingAngle`
+        /// axis sets. Applied after every draw, so it changes no random number.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        rotation: f64,
     },
     /// Explicit segments, in metres.
     List(Vec<DefectSpec>),
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// The law of the defect orientations: the angle of a segment to the x axis of the plates'
+/// frame (the plates press along y, so 90° is parallel to the loaded diameter), a line's angle,
+/// defined modulo 180° (docs/MODEL.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum OrientationLaw {
+    /// Uniform in `[0°, 180°)`: an isotropic population, the reference study's.
+    #[default]
+    Uniform,
+    /// Normal about `mean` with standard deviation `spread`, taken modulo 180°: a wrapped
+    /// normal, which folds back only the draws more than 90° from the mean (0.27% of them at a
+    /// spread of 30°) and tends to `Uniform` as the spread grows. Drawn by inverse CDF from the
+    /// uniform number `Uniform` turns into an angle, so one seed gives the same centres, lengths
+    /// and moduli under either law.
+    Aligned {
+        /// Mean angle to the x axis (degrees, finite).
+        mean: f64,
+        /// Standard deviation (degrees, finite, ≥ 0; 0 puts every defect at `mean`).
+        spread: f64,
+    },
+}
+
+impl OrientationLaw {
+    /// Whether this is the default law (what the text leaves out).
+    pub fn is_uniform(&self) -> bool {
+        *self == OrientationLaw::Uniform
+    }
+
+    /// A short label for reports: `Uniform`, `Aligned(mean,spread)`.
+    pub fn label(&self) -> String {
+        match *self {
+            OrientationLaw::Uniform => "Uniform".into(),
+            OrientationLaw::Aligned { mean, spread } => format!("Aligned({mean},{spread})"),
+        }
+    }
 }
 
 /// One straight defect segment.

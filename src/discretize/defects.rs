@@ -5,7 +5,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Poisson};
 
-use super::{DefectSpec, Defects, LengthLaw, Normal};
+use super::{DefectSpec, Defects, LengthLaw, Normal, OrientationLaw};
 use crate::components::{Bonds, Lattice, Nodes};
 use crate::math::Vector;
 
@@ -56,10 +56,31 @@ impl LengthLaw {
     }
 }
 
+impl OrientationLaw {
+    /// The angle (radians) of a defect whose uniform draw in `[0, π)` was `uniform`. `Uniform`
+    /// keeps it, so the reference population draws what it drew before the law existed;
+    /// `Aligned` maps it through the normal quantile, `mean + spread·Φ⁻¹(uniform/π)`, so that
+    /// every law takes one number per defect from the stream.
+    fn angle(&self, uniform: f64) -> f64 {
+        match *self {
+            OrientationLaw::Uniform => uniform,
+            OrientationLaw::Aligned { mean, spread } => {
+                // Φ⁻¹(u) = √2·erf⁻¹(2u − 1), infinite at u = 0 (one draw in 2⁵³) and at a u
+                // rounded up to 1: kept just inside.
+                let x = (2.0 * uniform / std::f64::consts::PI - 1.0)
+                    .clamp(-1.0 + f64::EPSILON, 1.0 - f64::EPSILON);
+                let z = std::f64::consts::SQRT_2 * statrs::function::erf::erf_inv(x);
+                (mean + spread * z).to_radians()
+            }
+        }
+    }
+}
+
 /// The defects of a disk of diameter `diameter` centred on the origin. For [`Defects::Random`]
 /// the draws, in order, are: the Poisson count in the circumscribing square, then per defect its
-/// centre (x, y uniform in the square), orientation (uniform in `[0, π)`), length (from its
-/// [`LengthLaw`], in units of `D0`, times `D/(D/D0)`) and modulus ratio.
+/// centre (x, y uniform in the square), orientation (one uniform number in `[0, π)`, mapped
+/// through its [`OrientationLaw`]), length (from its [`LengthLaw`], in units of `D0`, times
+/// `D/(D/D0)`) and modulus ratio; then the whole population is turned by its `rotation`.
 /// All come from one ChaCha8 stream seeded with `seed`, so a sample is portable.
 pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segment> {
     match defects {
@@ -83,6 +104,8 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
             count_at_d0,
             length_over_d0,
             modulus_ratio,
+            orientation,
+            rotation,
         } => {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let mean = count_at_d0 * d_over_d0 * d_over_d0;
@@ -94,21 +117,50 @@ pub fn sample_defects(defects: &Defects, diameter: f64, seed: u64) -> Vec<Segmen
                 0
             };
             let r = diameter / 2.0;
+            // Skipped at 0, so that an unturned population is the draw itself, bit for bit.
+            let turn = (*rotation != 0.0).then(|| Vector::from_angle(rotation.to_radians()));
             (0..count)
                 .map(|_| {
                     let centre = Vector::new(rng.random_range(-r..r), rng.random_range(-r..r));
-                    let angle: f64 = rng.random_range(0.0..std::f64::consts::PI);
+                    let angle = orientation.angle(rng.random_range(0.0..std::f64::consts::PI));
                     let len = length_over_d0.sample(&mut rng) / d_over_d0 * diameter;
                     // Never stiffer than the material: the stable step assumes it.
                     let ratio = positive_normal(&mut rng, modulus_ratio).min(1.0);
                     let half = 0.5 * len * Vector::new(angle.cos(), angle.sin());
+                    let (a, b) = (centre - half, centre + half);
+                    let (a, b) = turn.map_or((a, b), |t| (t.rotate(a), t.rotate(b)));
                     Segment {
-                        a: centre - half,
-                        b: centre + half,
+                        a,
+                        b,
                         modulus_ratio: ratio,
                     }
                 })
                 .collect()
+        }
+    }
+}
+
+impl Defects {
+    /// Turns the population by `degrees` (counter-clockwise) about the disk's centre, the origin:
+    /// a list's segments themselves, a random population through its `rotation`, which turns it
+    /// after the draws (the same particle, turned). What turning the loading by `−degrees` does
+    /// to the defects.
+    pub fn turn(&mut self, degrees: f64) {
+        match self {
+            Defects::None => {}
+            Defects::Random { rotation, .. } => {
+                *rotation = crate::math::add_degrees(*rotation, degrees);
+            }
+            Defects::List(list) => {
+                if degrees == 0.0 {
+                    return;
+                }
+                let t = Vector::from_angle(degrees.to_radians());
+                for d in list {
+                    d.a = t.rotate(Vector::from(d.a)).into();
+                    d.b = t.rotate(Vector::from(d.b)).into();
+                }
+            }
         }
     }
 }

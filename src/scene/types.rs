@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use super::loading::Loading;
-pub use crate::discretize::{DefectSpec, Defects, LengthLaw, Normal};
+pub use crate::discretize::{DefectSpec, Defects, LengthLaw, Normal, OrientationLaw};
 pub use crate::loading::LoadingSpec;
 pub use crate::loading::brazilian::Approach;
 pub use crate::loading::brazilian::BrazilianSpec;

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use super::{
-    Body, Defects, Derived, Fracture, LengthLaw, Normal, SCENE_VERSION, Scene, SceneError,
-    TimeStepSpec,
+    Body, Defects, Derived, Fracture, LengthLaw, Normal, OrientationLaw, SCENE_VERSION, Scene,
+    SceneError, TimeStepSpec,
 };
 
 /// The longest scene name (a folder name; most file systems allow 255 bytes).
@@ -89,6 +89,31 @@ fn length_law(field: &str, law: &LengthLaw) -> Result<(), SceneError> {
                         "max/min = {:.3e} is above {:.0e}: the law's moments would overflow",
                         max / min,
                         crate::discretize::MAX_POWER_LAW_RANGE
+                    ),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+/// A defect orientation law; the fields are named after the law (`….Aligned.spread`), as the
+/// length laws' are.
+fn orientation_law(field: &str, law: &OrientationLaw) -> Result<(), SceneError> {
+    match *law {
+        OrientationLaw::Uniform => Ok(()),
+        OrientationLaw::Aligned { mean, spread } => {
+            if !mean.is_finite() {
+                return Err(bad(
+                    &format!("{field}.Aligned.mean"),
+                    format!("expected a finite angle in degrees, got {mean}"),
+                ));
+            }
+            if !(spread.is_finite() && spread >= 0.0) {
+                return Err(bad(
+                    &format!("{field}.Aligned.spread"),
+                    format!(
+                        "expected a finite standard deviation in degrees ≥ 0 (0: every defect at the mean), got {spread}"
                     ),
                 ));
             }
@@ -253,6 +278,8 @@ impl Scene {
                 count_at_d0,
                 length_over_d0,
                 modulus_ratio,
+                orientation,
+                rotation,
             } => {
                 positive("defects.d_over_d0", *d_over_d0)?;
                 non_negative("defects.count_at_d0", *count_at_d0)?;
@@ -269,6 +296,13 @@ impl Scene {
                 // A zero mean is a population of cracks; the draws are clamped to 1 at spawn.
                 modulus("defects.modulus_ratio.mean", modulus_ratio.mean)?;
                 non_negative("defects.modulus_ratio.std", modulus_ratio.std)?;
+                orientation_law("defects.orientation", orientation)?;
+                if !(rotation.is_finite() && rotation.abs() <= 360.0) {
+                    return Err(bad(
+                        "defects.rotation",
+                        format!("expected an angle in degrees within ±360, got {rotation}"),
+                    ));
+                }
             }
             Defects::List(list) => {
                 for (i, d) in list.iter().enumerate() {

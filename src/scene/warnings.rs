@@ -113,7 +113,7 @@ fn defect_warnings(scene: &Scene, d: &Derived) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{DampingSpec, DefectSpec, LengthLaw, Normal};
+    use crate::scene::{DampingSpec, DefectSpec, LengthLaw, Normal, OrientationLaw};
 
     const BASE: &str = include_str!("../../tests/scenes/ok/small_intact.ron");
 
@@ -259,6 +259,8 @@ mod tests {
                 mean: 0.2,
                 std: 0.005,
             },
+            orientation: OrientationLaw::Uniform,
+            rotation: 0.0,
         };
         let w = of(&s);
         assert!(

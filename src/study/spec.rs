@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::StudyError;
+use crate::math::add_degrees;
 use crate::scene::{Body, Defects, LatticeKind, LengthLaw, Loading, Normal, Scene, SceneError};
 
 /// The current study format version.
@@ -59,6 +60,7 @@ pub enum Orientation {
     /// Every sample turned by its own angle, uniform in [0°, 360°) and drawn from the sample's
     /// seed ([`sample_rotation`]), so that a study averages over orientations on any lattice.
     /// The angle is in `tests.csv`; the defect-free references keep the point's orientation.
+    /// A `LoadingAngle` axis's −θ adds to it.
     Random,
 }
 
@@ -111,6 +113,13 @@ pub enum Axis {
     ImpactSpeed(Vec<f64>),
     /// Grid rotation (degrees) of a disk relative to the loading.
     GridRotation(Vec<f64>),
+    /// The loading direction turned by θ (degrees, counter-clockwise) relative to a disk: the
+    /// whole particle, its lattice and its defects, turned by −θ about its centre while the
+    /// plates stay (`grid_rotation` and a random population's `rotation` shifted by −θ, a list's
+    /// segments turned). Applied after the other axes, so it adds to a `GridRotation` axis's
+    /// angle, and on top of `orientation: Random`'s. What makes an `Aligned` population's
+    /// strength a function of the angle.
+    LoadingAngle(Vec<f64>),
     /// The lattice of the body.
     Lattice(Vec<LatticeKind>),
     /// Horizon in metres, whatever the resolution (with a `NodesPerDiameter` axis:
@@ -148,6 +157,8 @@ pub enum AxisValue {
     ImpactSpeed(f64),
     /// Grid rotation (degrees).
     GridRotation(f64),
+    /// Loading angle (degrees).
+    LoadingAngle(f64),
     /// Lattice.
     Lattice(LatticeKind),
     /// Horizon (m).
@@ -173,6 +184,7 @@ impl Axis {
             Axis::DampingRatio(_) => "damping ratio",
             Axis::ImpactSpeed(_) => "impact speed (m/s)",
             Axis::GridRotation(_) => "grid rotation (degrees)",
+            Axis::LoadingAngle(_) => "loading angle (degrees)",
             Axis::Lattice(_) => "lattice",
             Axis::Horizon(_) => "horizon (m)",
             Axis::HorizonFactor(_) => "horizon / dx",
@@ -194,6 +206,7 @@ impl Axis {
             Axis::DampingRatio(v) => v.iter().map(|&x| AxisValue::DampingRatio(x)).collect(),
             Axis::ImpactSpeed(v) => v.iter().map(|&x| AxisValue::ImpactSpeed(x)).collect(),
             Axis::GridRotation(v) => v.iter().map(|&x| AxisValue::GridRotation(x)).collect(),
+            Axis::LoadingAngle(v) => v.iter().map(|&x| AxisValue::LoadingAngle(x)).collect(),
             Axis::Lattice(v) => v.iter().map(|&x| AxisValue::Lattice(x)).collect(),
             Axis::Horizon(v) => v.iter().map(|&x| AxisValue::Horizon(x)).collect(),
             Axis::HorizonFactor(v) => v.iter().map(|&x| AxisValue::HorizonFactor(x)).collect(),
@@ -216,6 +229,7 @@ impl AxisValue {
             | AxisValue::DampingRatio(x)
             | AxisValue::ImpactSpeed(x)
             | AxisValue::GridRotation(x)
+            | AxisValue::LoadingAngle(x)
             | AxisValue::Horizon(x)
             | AxisValue::HorizonFactor(x)
             | AxisValue::Friction(x)
@@ -241,6 +255,7 @@ impl AxisValue {
             AxisValue::DampingRatio(x) => format!("damping={x}"),
             AxisValue::ImpactSpeed(x) => format!("v={x}"),
             AxisValue::GridRotation(x) => format!("rot={x}"),
+            AxisValue::LoadingAngle(x) => format!("theta={x}"),
             AxisValue::Lattice(k) => format!("lattice={}", k.name()),
             AxisValue::Horizon(x) => format!("h={x}"),
             AxisValue::HorizonFactor(x) => format!("m={x}"),
@@ -274,6 +289,19 @@ impl AxisValue {
                 Body::Disk { grid_rotation, .. } => *grid_rotation = x,
                 _ => return Err("needs a base scene with a `Disk` body".into()),
             },
+            AxisValue::LoadingAngle(x) => {
+                if !x.is_finite() {
+                    return Err(format!("expected a finite angle in degrees, got {x}"));
+                }
+                let Body::Disk { grid_rotation, .. } = &mut scene.body else {
+                    return Err(
+                        "turns a disk under the plates: needs a base scene with a `Disk` body"
+                            .into(),
+                    );
+                };
+                *grid_rotation = add_degrees(*grid_rotation, -x);
+                scene.defects.turn(-x);
+            }
             AxisValue::Lattice(k) => *scene.body.lattice_mut() = Some(k),
             AxisValue::Horizon(x) => {
                 let (horizon, factor) = scene.body.horizon_fields_mut();
@@ -431,6 +459,17 @@ pub struct Point {
 }
 
 impl Point {
+    /// Its loading angle (degrees; 0 without a `LoadingAngle` axis).
+    pub fn loading_angle(&self) -> f64 {
+        self.values
+            .iter()
+            .find_map(|v| match *v {
+                AxisValue::LoadingAngle(x) => Some(x),
+                _ => None,
+            })
+            .unwrap_or(0.0)
+    }
+
     /// `D/D0` of its defect population (`None` without random defects).
     pub fn d_over_d0(&self) -> Option<f64> {
         match self.scene.defects {
@@ -494,6 +533,7 @@ fn random(scene: &mut Scene) -> Result<(&mut f64, &mut f64, &mut LengthLaw, &mut
             count_at_d0,
             length_over_d0,
             modulus_ratio,
+            ..
         } => Ok((d_over_d0, count_at_d0, length_over_d0, modulus_ratio)),
         _ => Err("needs a base scene with `defects: Random(..)`".to_string()),
     }
@@ -645,12 +685,22 @@ impl Study {
             let mut size_index = 0;
             for (k, axis) in self.sweep.iter().enumerate() {
                 let v = axis.values()[digits[k]];
-                v.apply(&mut scene)
-                    .map_err(|m| invalid(format!("sweep[{k}]"), format!("{}: {m}", axis.name())))?;
                 if matches!(axis, Axis::DOverD0(_)) {
                     size_index = digits[k];
                 }
                 values.push(v);
+            }
+            // The loading angle last: it turns what the other axes set (a `GridRotation` axis
+            // sets the angle it adds to), whatever the order of the sweep.
+            let mut order: Vec<usize> = (0..values.len()).collect();
+            order.sort_by_key(|&k| matches!(values[k], AxisValue::LoadingAngle(_)));
+            for k in order {
+                values[k].apply(&mut scene).map_err(|m| {
+                    invalid(
+                        format!("sweep[{k}]"),
+                        format!("{}: {m}", self.sweep[k].name()),
+                    )
+                })?;
             }
             scene.name = format!("{}_p{index:03}", self.name);
             scene
@@ -754,10 +804,12 @@ impl Plan {
                 let mut s = p.scene.clone();
                 s.seed = self.seed(key);
                 s.name = format!("{}_s{sample:05}", s.name);
+                // The sample's own angle replaces the point's grid rotation but not a loading
+                // angle's turn: the particle at θ stays the particle at 0 turned by −θ.
                 if self.study.orientation == Orientation::Random
                     && let Body::Disk { grid_rotation, .. } = &mut s.body
                 {
-                    *grid_rotation = sample_rotation(s.seed);
+                    *grid_rotation = add_degrees(sample_rotation(s.seed), -p.loading_angle());
                 }
                 s
             }
