@@ -37,8 +37,9 @@ pub struct CrackTest {
     pub crack_length_over_d: f64,
     /// Defects cracked (crossed by a broken bond).
     pub defects_cracked: usize,
-    /// Defects in the disk that the main crack's centreline crosses (`None` without defects).
-    pub defects_crossed: Option<usize>,
+    /// Defects in the disk that the main crack's centreline crosses, and what a straight line
+    /// along the loaded diameter would cross (`None` without defects).
+    pub crossings: Option<Crossings>,
     /// The pattern.
     pub pattern: CrackPattern,
 }
@@ -55,7 +56,7 @@ impl CrackTest {
             grid_rotation: row.grid_rotation,
             crack_length_over_d: row.crack_length_over_d,
             defects_cracked: row.defects_cracked,
-            defects_crossed: defects_crossed(&pattern, scene, row.seed),
+            crossings: crossings(&pattern, scene, row.seed),
             pattern,
         }
     }
@@ -63,14 +64,38 @@ impl CrackTest {
     /// random defects or a centreline.
     pub fn crossings_per_d0(&self) -> Option<f64> {
         let length = self.pattern.main_crack_length_over_d * self.d_over_d0;
-        let crossed = self.defects_crossed?;
+        let crossed = self.crossings?.crossed;
         (length.is_finite() && length > 0.0).then(|| crossed as f64 / length)
+    }
+    /// What a straight line along the loaded diameter crosses of this particle's defects per
+    /// `D0` of its length, on average over its position.
+    pub fn line_crossings_per_d0(&self) -> Option<f64> {
+        let v = self.crossings?.line_per_d / self.d_over_d0;
+        v.is_finite().then_some(v)
+    }
+    /// The centreline's crossings per length over the straight line's: above 1, a crack drawn to
+    /// the defects.
+    pub fn crossing_ratio(&self) -> Option<f64> {
+        let c = self.crossings?;
+        let per_d = c.crossed as f64 / self.pattern.main_crack_length_over_d;
+        (c.line_per_d > 0.0 && per_d.is_finite()).then(|| per_d / c.line_per_d)
     }
 }
 
+/// The defects a crack crosses, and what a straight line would.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossings {
+    /// Defects in the disk that the centreline crosses.
+    pub crossed: usize,
+    /// Defects a straight line along the loading axis crosses per `D` of its length, on average
+    /// over its position: `Σ|Δx|/(π·R²)·D` over the particle's defects (`|Δx|` a segment's
+    /// extent across the line; `2ℓ̄/π` of each on average for uniform orientations).
+    pub line_per_d: f64,
+}
+
 /// The defects in the disk that the centreline of `pattern` crosses, drawn from `seed` as the
-/// test drew them; `None` for a scene without defects.
-pub fn defects_crossed(pattern: &CrackPattern, scene: &Scene, seed: u64) -> Option<usize> {
+/// test drew them, with the straight line's expectation; `None` for a scene without defects.
+pub fn crossings(pattern: &CrackPattern, scene: &Scene, seed: u64) -> Option<Crossings> {
     if matches!(scene.defects, Defects::None) || pattern.centreline.len() < 2 {
         return None;
     }
@@ -84,16 +109,23 @@ pub fn defects_crossed(pattern: &CrackPattern, scene: &Scene, seed: u64) -> Opti
     let (lo, hi) = line
         .iter()
         .fold((line[0], line[0]), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    let crossed = sample_defects(&scene.defects, diameter, seed)
-        .iter()
+    let inside: Vec<_> = sample_defects(&scene.defects, diameter, seed)
+        .into_iter()
         .filter(|d| segment_meets_disk(d.a, d.b, r))
+        .collect();
+    let crossed = inside
+        .iter()
         .filter(|d| d.a.max(d.b).cmpge(lo).all() && d.a.min(d.b).cmple(hi).all())
         .filter(|d| {
             line.windows(2)
                 .any(|w| segments_cross(w[0], w[1], d.a, d.b))
         })
         .count();
-    Some(crossed)
+    let across: f64 = inside.iter().map(|d| (d.b.x - d.a.x).abs()).sum();
+    Some(Crossings {
+        crossed,
+        line_per_d: across / (std::f64::consts::PI * r * r) * diameter,
+    })
 }
 
 /// Mean, quartiles and spread of one figure over a point's tests.
@@ -152,10 +184,11 @@ pub struct CrackPointFit {
     pub secondary_cracks: Spread,
     /// Defects the main crack's centreline crosses per `D0` of its length.
     pub crossings_per_d0: Option<Spread>,
-    /// What a straight line of length `D0` crosses of the point's random population on
-    /// average, `ρ·2ℓ̄/π` (`ρ` defects per `D0²`, `ℓ̄` their mean length in `D0`): what a crack
-    /// blind to the defects would cross.
-    pub random_line_crossings_per_d0: Option<f64>,
+    /// What a straight line along the loaded diameter crosses of the same particles' defects
+    /// per `D0`.
+    pub line_crossings_per_d0: Option<Spread>,
+    /// The ratio of the two, test by test.
+    pub crossing_ratio: Option<Spread>,
 }
 
 /// The crack patterns of a point's tests; `None` if none has a crack.
@@ -167,10 +200,9 @@ pub fn point_fit(p: &Point, tests: &[CrackTest]) -> Option<CrackPointFit> {
         tests.iter().map(f).filter(|v| v.is_finite()).collect()
     };
     let spread = |f: fn(&CrackTest) -> f64| Spread::of(&col(f)).expect("tests with a crack");
-    let crossings: Vec<f64> = tests
-        .iter()
-        .filter_map(CrackTest::crossings_per_d0)
-        .collect();
+    let of = |f: fn(&CrackTest) -> Option<f64>| {
+        Spread::of(&tests.iter().filter_map(f).collect::<Vec<_>>())
+    };
     Some(CrackPointFit {
         point: p.index,
         label: p.label.clone(),
@@ -185,15 +217,9 @@ pub fn point_fit(p: &Point, tests: &[CrackTest]) -> Option<CrackPointFit> {
         angle_deg: spread(|t| t.pattern.angle_deg),
         branches: spread(|t| t.pattern.branches as f64),
         secondary_cracks: spread(|t| t.pattern.secondary_cracks as f64),
-        crossings_per_d0: Spread::of(&crossings),
-        random_line_crossings_per_d0: match &p.scene.defects {
-            Defects::Random {
-                count_at_d0,
-                length_over_d0,
-                ..
-            } => Some(count_at_d0 * 2.0 * length_over_d0.mean() / std::f64::consts::PI),
-            _ => None,
-        },
+        crossings_per_d0: of(CrackTest::crossings_per_d0),
+        line_crossings_per_d0: of(CrackTest::line_crossings_per_d0),
+        crossing_ratio: of(CrackTest::crossing_ratio),
     })
 }
 
@@ -203,13 +229,13 @@ pub fn csv(tests: &[CrackTest]) -> String {
         "point,sample,seed,d_over_d0,grid_rotation,crack_length_over_d,crack_nodes,main_crack_nodes,\
          main_crack_length_over_d,main_crack_span_over_d,tortuosity,deviation_over_r,\
          max_deviation_over_r,angle_deg,joins_plates,branches,secondary_cracks,defects_cracked,\
-         defects_crossed,crossings_per_d0\n",
+         defects_crossed,crossings_per_d0,line_crossings_per_d0,crossing_ratio\n",
     );
     for t in tests {
         let p = &t.pattern;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             t.point,
             t.sample,
             t.seed,
@@ -228,8 +254,10 @@ pub fn csv(tests: &[CrackTest]) -> String {
             p.branches,
             p.secondary_cracks,
             t.defects_cracked,
-            t.defects_crossed.map_or(String::new(), |c| c.to_string()),
-            t.crossings_per_d0().unwrap_or(f64::NAN)
+            t.crossings.map_or(String::new(), |c| c.crossed.to_string()),
+            t.crossings_per_d0().unwrap_or(f64::NAN),
+            t.line_crossings_per_d0().unwrap_or(f64::NAN),
+            t.crossing_ratio().unwrap_or(f64::NAN)
         );
     }
     s
@@ -355,8 +383,9 @@ pub fn markdown(fits: &[CrackPointFit]) -> String {
          are read on the path's part within |y| ≤ 0.8 R, away from the plates' crushed zones. Branches: parts of the main crack more \
          than two horizons from its path that reach three horizons from it; secondary cracks: other crack sets spanning two horizons. \
          Crossings per D0: the defects (drawn again from each test's seed) that the main crack's centreline crosses, per D0 of its \
-         length; the last column is what a straight line of length D0 crosses of the population on average, `ρ·2ℓ̄/π`: a ratio \
-         above 1 is a crack drawn to the defects. Cells are median (first–third quartile).\n"
+         length, beside what a straight line along the loaded diameter crosses of the same particle's defects per D0, on average over \
+         its position (`Σ|Δx|/(π·R²)`, `|Δx|` each segment's extent across the line: `ρ·2ℓ̄/π` for uniform orientations), and their \
+         ratio test by test: above 1, a crack drawn to the defects. Cells are median (first–third quartile).\n"
     );
     let q = |v: &Spread, digits: usize| {
         format!(
@@ -366,13 +395,16 @@ pub fn markdown(fits: &[CrackPointFit]) -> String {
     };
     let _ = writeln!(
         s,
-        "| point | tests | plate to plate | crack length / D | main path / D | tortuosity | deviation / R | largest / R | angle (°) | branches | secondary | crossings per D0 | straight line |"
+        "| point | tests | plate to plate | crack length / D | main path / D | tortuosity | deviation / R | largest / R | angle (°) | branches | secondary | crossings per D0 | straight line's | ratio |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for f in fits {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.0}% | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.0}% | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             f.label,
             f.tests,
             100.0 * f.joins_plates_fraction,
@@ -385,8 +417,8 @@ pub fn markdown(fits: &[CrackPointFit]) -> String {
             q(&f.branches, 0),
             q(&f.secondary_cracks, 0),
             f.crossings_per_d0.map_or("–".into(), |v| q(&v, 2)),
-            f.random_line_crossings_per_d0
-                .map_or("–".into(), |v| format!("{v:.2}")),
+            f.line_crossings_per_d0.map_or("–".into(), |v| q(&v, 2)),
+            f.crossing_ratio.map_or("–".into(), |v| q(&v, 2)),
         );
     }
     s.push('\n');
@@ -435,8 +467,12 @@ mod tests {
             seg((2.0, -1.0), (2.0, 1.0)),
         ]);
         assert_eq!(scene.body.size(), 0.01, "the default disk is 10 mm");
-        assert_eq!(defects_crossed(&chevron(), &scene, 1), Some(2));
+        let c = crossings(&chevron(), &scene, 1).unwrap();
+        assert_eq!(c.crossed, 2);
+        // Extents across the loading axis 1, 0, 0.5, 1 and 0 mm in a disk of 25π mm².
+        let expected = 2.5 / (25.0 * std::f64::consts::PI) * 10.0;
+        assert!((c.line_per_d - expected).abs() < 1e-12, "{c:?}");
         scene.defects = Defects::None;
-        assert_eq!(defects_crossed(&chevron(), &scene, 1), None);
+        assert_eq!(crossings(&chevron(), &scene, 1), None);
     }
 }

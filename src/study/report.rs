@@ -564,7 +564,7 @@ fn common_value(values: impl Iterator<Item = f64>) -> Option<f64> {
 /// first axis in each group.
 fn power_laws(m: &Merged, points: &[PointFit]) -> Vec<PowerLaw> {
     let study = &m.plan.study;
-    let Some(first) = study.sweep.first() else {
+    let Some(first) = study.sweep.first().filter(|a| a.is_scale()) else {
         return Vec::new();
     };
     let mut groups: BTreeMap<String, Vec<&PointFit>> = BTreeMap::new();
