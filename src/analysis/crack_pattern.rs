@@ -400,36 +400,9 @@ fn crack_neighbours(kind: LatticeKind) -> &'static [(i32, i32)] {
     }
 }
 
-/// Connected sets of the marked nodes: each node's set (`-1` unmarked) and the sets' sizes,
-/// numbered in the order of their lowest node.
+/// Connected sets of the marked nodes through their crack neighbours.
 fn crack_components(l: &Lattice, marked: &[bool]) -> (Vec<i32>, Vec<usize>) {
-    let mut label = vec![-1i32; marked.len()];
-    let mut sizes = Vec::new();
-    let mut stack = Vec::new();
-    for seed in 0..marked.len() {
-        if !marked[seed] || label[seed] >= 0 {
-            continue;
-        }
-        let id = sizes.len() as i32;
-        label[seed] = id;
-        stack.push(seed);
-        let mut size = 0;
-        while let Some(u) = stack.pop() {
-            size += 1;
-            let [i, j] = l.cell[u];
-            for &(di, dj) in crack_neighbours(l.kind) {
-                if let Some(v) = l.node_at(i + di, j + dj) {
-                    let v = v as usize;
-                    if marked[v] && label[v] < 0 {
-                        label[v] = id;
-                        stack.push(v);
-                    }
-                }
-            }
-        }
-        sizes.push(size);
-    }
-    (label, sizes)
+    super::fragments::connected_sets(l, marked, crack_neighbours(l.kind))
 }
 
 /// The grid offsets within `radius` spacings, with their lengths in spacings.

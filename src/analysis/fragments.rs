@@ -88,12 +88,27 @@ impl Fragments {
 /// the triangular lattice ([`crate::components::LatticeKind::nearest`]). Every connected set
 /// counts, single nodes included.
 pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragments {
-    let n = damage.len();
-    let mut label = vec![-1i32; n];
+    let intact: Vec<bool> = damage.iter().map(|&d| d < threshold).collect();
+    let (label, sizes) = connected_sets(lattice, &intact, lattice.kind.nearest());
+    Fragments {
+        label,
+        sizes,
+        node_count: damage.len(),
+    }
+}
+
+/// The connected sets of the marked nodes through the grid offsets `neighbours`: each node's set
+/// (`-1` where unmarked) and the sets' sizes, numbered in the order of their lowest node.
+pub(crate) fn connected_sets(
+    lattice: &Lattice,
+    marked: &[bool],
+    neighbours: &[(i32, i32)],
+) -> (Vec<i32>, Vec<usize>) {
+    let mut label = vec![-1i32; marked.len()];
     let mut sizes = Vec::new();
     let mut stack = Vec::new();
-    for seed in 0..n {
-        if label[seed] != -1 || damage[seed] >= threshold {
+    for seed in 0..marked.len() {
+        if label[seed] != -1 || !marked[seed] {
             continue;
         }
         let id = sizes.len() as i32;
@@ -103,10 +118,10 @@ pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragment
         while let Some(u) = stack.pop() {
             size += 1;
             let [i, j] = lattice.cell[u as usize];
-            for &(di, dj) in lattice.kind.nearest() {
+            for &(di, dj) in neighbours {
                 if let Some(v) = lattice.node_at(i + di, j + dj) {
                     let v = v as usize;
-                    if label[v] == -1 && damage[v] < threshold {
+                    if label[v] == -1 && marked[v] {
                         label[v] = id;
                         stack.push(v as u32);
                     }
@@ -115,11 +130,7 @@ pub fn flood_fill(lattice: &Lattice, damage: &[f64], threshold: f64) -> Fragment
         }
         sizes.push(size);
     }
-    Fragments {
-        label,
-        sizes,
-        node_count: n,
-    }
+    (label, sizes)
 }
 
 #[cfg(test)]
