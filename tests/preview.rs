@@ -81,6 +81,12 @@ fn a_study_field_previews_as_rgb_with_the_particle_where_its_nodes_are() {
     ]);
     ok(&o);
     assert!(String::from_utf8_lossy(&o.stdout).contains("preview"));
+    // The crack pattern of the field: the tiny study's disks split from plate to plate.
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("crack pattern     plate to plate"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
 
     let decoded = image::open(&out).unwrap();
     assert_eq!(decoded.color(), image::ColorType::Rgb8);

@@ -200,9 +200,20 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
         }),
     );
     let broken: u64 = field.broken.iter().map(|&b| u64::from(b)).sum::<u64>() / 2;
+    // The pictures are in the grid's frame: a turned grid shows its loaded diameter turned.
+    let theta = scene.as_ref().map_or(0.0, |s| s.body.grid_rotation());
+    let turned = if theta == 0.0 {
+        String::new()
+    } else {
+        format!(
+            ", grid turned {:.1}° (the loaded diameter {:.1}° clockwise from vertical here)",
+            theta.to_degrees(),
+            theta.to_degrees().rem_euclid(180.0)
+        )
+    };
     let title = match &owner {
         Some(o) => format!(
-            "{}: {}, {} nodes, {broken} broken bonds",
+            "{}: {}, {} nodes, {broken} broken bonds{turned}",
             file.file_name().unwrap_or_default().to_string_lossy(),
             super::extract::describe(&o.plan, o.key),
             damage.len()
@@ -237,6 +248,34 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
         picture.height(),
         fragments.count()
     );
+    let crack = scene
+        .as_ref()
+        .filter(|s| matches!(s.body, Body::Disk { .. }))
+        .and_then(|s| {
+            crate::analysis::crack_pattern(crate::analysis::CrackInput {
+                lattice: &field.lattice,
+                damage: &damage,
+                threshold,
+                rotation: (theta.cos(), theta.sin()),
+                horizon_over_dx: s.body.horizon_factor(),
+            })
+        });
+    if let Some(c) = crack {
+        println!(
+            "crack pattern     {}, tortuosity {:.3}, deviation {:.3} R (largest {:.3} R), angle {:.1}°, {} branch(es), {} secondary crack(s)",
+            if c.joins_plates {
+                "plate to plate"
+            } else {
+                "not plate to plate"
+            },
+            c.tortuosity,
+            c.deviation_over_r,
+            c.max_deviation_over_r,
+            c.angle_deg,
+            c.branches,
+            c.secondary_cracks
+        );
+    }
     Ok(0)
 }
 
