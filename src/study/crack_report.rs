@@ -377,7 +377,7 @@ pub fn markdown(fits: &[CrackPointFit]) -> String {
         s,
         "From each test's damage field (crack nodes: damage at or above the fragments' threshold), in the plates' frame \
          (the grid's rotation undone), per test in `{CRACK_PATTERNS_CSV}`. The main crack is the largest connected set of crack nodes; \
-         its path is the shortest route through it between the plates' caps (|y| ≥ 0.8 R; \"plate to plate\": the share of tests whose main crack reaches both), else the longest route through it, on a graph of every offset within 5 spacings \
+         its path is the shortest route through it between the plates' caps (|y| ≥ 0.8 R, y the loading axis; \"plate to plate\": the share of tests whose main crack reaches both, for an impact from the contact's side to the opposite one), else the longest route through it, on a graph of every offset within 5 spacings \
          (so the lattice's step metric does not lengthen it by more than 0.75%), then centred across the damage band. Tortuosity (path over chord), distance from the \
          loaded diameter (mean along the path and largest, over R) and angle (of the path's principal axis to the loaded diameter) \
          are read on the path's part within |y| ≤ 0.8 R, away from the plates' crushed zones. Branches: parts of the main crack more \
