@@ -16,6 +16,7 @@ pub mod atomic_file;
 pub mod checkpoint;
 pub mod cli;
 pub mod components;
+pub mod dim3;
 pub mod discretize;
 pub mod loading;
 pub mod math;
