@@ -2,7 +2,10 @@
 //! many it cuts in a lattice.
 
 use glam::DVec3;
-use perigrain::dim3::{CubicLattice, Penny, VolumeWeights, cubic_family, segment_crosses_penny};
+use perigrain::dim3::{
+    CubicLattice, Penny, VolumeWeights, cubic_family, sample_pennies, segment_crosses_penny,
+};
+use perigrain::discretize::{LengthLaw, Normal};
 use proptest::prelude::*;
 
 fn unit_penny() -> Penny {
@@ -10,6 +13,7 @@ fn unit_penny() -> Penny {
         centre: DVec3::ZERO,
         normal: DVec3::Z,
         radius: 1.0,
+        modulus_ratio: 0.0,
     }
 }
 
@@ -54,6 +58,7 @@ fn a_tilted_penny_with_an_unnormalized_normal() {
         centre: DVec3::new(1.0, 2.0, 3.0),
         normal: DVec3::new(2.0, 2.0, 2.0),
         radius: 0.5,
+        modulus_ratio: 0.0,
     };
     let n = DVec3::ONE.normalize();
     let side = DVec3::new(1.0, -1.0, 0.0).normalize();
@@ -77,7 +82,7 @@ proptest! {
     ) {
         let n = DVec3::from(n);
         prop_assume!(n.length() > 0.1);
-        let d = Penny { centre: DVec3::from(c), normal: n, radius: r };
+        let d = Penny { centre: DVec3::from(c), normal: n, radius: r, modulus_ratio: 0.0 };
         let (p, q) = (DVec3::from(p), DVec3::from(q));
         prop_assert_eq!(segment_crosses_penny(p, q, &d), segment_crosses_penny(q, p, &d));
         let flipped = Penny { normal: -n, ..d };
@@ -103,6 +108,7 @@ fn a_penny_cuts_bonds_in_proportion_to_its_area() {
         centre: DVec3::new(0.31, 0.17, 0.23),
         normal: DVec3::new(0.3, -0.5, 0.81).normalize(),
         radius: 6.0,
+        modulus_ratio: 0.0,
     };
     let expected: f64 = std::f64::consts::PI
         * penny.radius
@@ -133,4 +139,45 @@ fn a_penny_cuts_bonds_in_proportion_to_its_area() {
         (ratio - 1.0).abs() < 0.02,
         "{cut} bonds cut, {expected:.0} expected"
     );
+}
+
+#[test]
+fn random_pennies_fill_the_cube_with_isotropic_normals_and_scaled_sizes() {
+    // D/D0 = 4 at 2 per D0³: a Poisson mean of 128 per sphere's cube; over 40 seeds the mean
+    // count is within 4 standard errors (sqrt(128/40) = 1.8) of 128, the normals' second moment
+    // <n_z²> within 0.02 of 1/3 (isotropy; its standard error over ~5 000 normals is 0.004), and
+    // the radii are half the drawn lengths × D/(D/D0): a constant law of 0.4·D0 gives 0.05·D.
+    let law = LengthLaw::Normal {
+        mean: 0.4,
+        std: 0.0,
+    };
+    let ratio = Normal {
+        mean: 0.5,
+        std: 0.1,
+    };
+    let d = 0.01;
+    let mut total = 0usize;
+    let mut nz2 = 0.0;
+    for seed in 0..40 {
+        let p = sample_pennies(4.0, 2.0, &law, &ratio, d, seed);
+        assert_eq!(
+            p,
+            sample_pennies(4.0, 2.0, &law, &ratio, d, seed),
+            "a seed is one population"
+        );
+        total += p.len();
+        for q in &p {
+            assert!((q.normal.length() - 1.0).abs() < 1e-12);
+            assert!(q.centre.abs().max_element() <= d / 2.0);
+            assert!((q.radius - 0.05 * d).abs() < 1e-15);
+            assert!(q.modulus_ratio > 0.0 && q.modulus_ratio <= 1.0);
+            nz2 += q.normal.z * q.normal.z;
+        }
+    }
+    let mean = total as f64 / 40.0;
+    assert!(
+        (mean - 128.0).abs() < 4.0 * (128.0f64 / 40.0).sqrt(),
+        "mean count {mean}"
+    );
+    assert!((nz2 / total as f64 - 1.0 / 3.0).abs() < 0.02);
 }

@@ -13,4 +13,4 @@ pub mod penny;
 
 pub use family::{FamilyMeasures, measure_family};
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
-pub use penny::{Penny, segment_crosses_penny};
+pub use penny::{Penny, sample_pennies, segment_crosses_penny};

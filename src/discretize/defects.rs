@@ -20,8 +20,8 @@ pub struct Segment {
     pub modulus_ratio: f64,
 }
 
-/// Draws a positive value from `n` (redrawing non-positive ones).
-fn positive_normal<R: rand::Rng + ?Sized>(rng: &mut R, n: &Normal) -> f64 {
+/// Draws a positive value from `n` (redrawing non-positive ones; the mean itself when `std` is 0).
+pub fn positive_normal<R: rand::Rng + ?Sized>(rng: &mut R, n: &Normal) -> f64 {
     if n.std == 0.0 {
         return n.mean;
     }

@@ -9,6 +9,8 @@ mod neighbours;
 pub use defect_spec::{
     DefectSpec, Defects, LengthLaw, MAX_POWER_LAW_RANGE, Normal, OrientationLaw,
 };
-pub use defects::{Segment, apply_defects, sample_defects, segment_meets_disk, segments_cross};
+pub use defects::{
+    Segment, apply_defects, positive_normal, sample_defects, segment_meets_disk, segments_cross,
+};
 pub use lattice::{disk_lattice, disk_rows, lattice_from_cells, rect_lattice};
 pub use neighbours::build_bonds;
