@@ -22,6 +22,7 @@ fn main() -> anyhow::Result<()> {
             &out.join(format!("damage_{step:06}.png")),
             lattice,
             &damage,
+            &sim.plates(),
         )?;
         let rec = sim.world.resource::<perigrain::resources::Recorder>();
         println!(

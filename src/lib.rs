@@ -20,6 +20,7 @@ pub mod discretize;
 pub mod loading;
 pub mod math;
 pub mod output;
+pub mod plot;
 pub mod resources;
 pub mod saved_state;
 pub mod scene;

@@ -5,7 +5,7 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor
 use bevy_ecs::system::ScheduleSystem;
 
 use crate::analysis::{self, TestResults};
-use crate::components::{Bonds, Lattice, Nodes};
+use crate::components::{Bonds, Lattice, Nodes, Plate};
 use crate::resources::{Clock, EndReason, Status};
 use crate::scene::{Body, Derived, Scene, SceneError};
 pub use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems};
@@ -189,6 +189,14 @@ impl Sim {
             body.get::<Nodes>().expect("the body has nodes"),
             body.get::<Bonds>().expect("the body has bonds"),
         )
+    }
+
+    /// The plates (a Brazilian test's or a shear test's loaders, an impact's wall) where they
+    /// stand now; none for the loadings that hold the body otherwise.
+    pub fn plates(&self) -> Vec<Plate> {
+        self.world
+            .try_query::<&Plate>()
+            .map_or_else(Vec::new, |mut q| q.iter(&self.world).copied().collect())
     }
 
     /// The loading's own figures for `summary.json` (its `loading_results` object): empty for

@@ -1,14 +1,14 @@
 //! `perigrain preview`: a study's damage field (16-bit grey + alpha, blank in a viewer) becomes an
 //! 8-bit RGB picture whose damage and fragment panels are coloured exactly where the particle's
-//! nodes are; the pictures `perigrain run` writes keep their field at the top left, pixel for
-//! pixel, with the legend beside and below it.
+//! nodes are; the pictures `perigrain run` writes keep their field pixel for pixel, the loading
+//! plates drawn above and below it, the legend beside and below.
 
 mod common;
 
 use std::process::{Command, Output};
 
 use image::{Rgb, RgbImage};
-use perigrain::output::{self, FILE_ACROSS, Raster, SIDE_GAP, TITLE_BAND};
+use perigrain::output::{self, FILE_ACROSS, PLATE_BAND, PlateBand, Raster, SIDE_GAP, TITLE_BAND};
 use perigrain::study::TestKey;
 use perigrain::study::damage::DamageField;
 use perigrain::study::runner::{damage_path, read_folder_study};
@@ -95,7 +95,7 @@ fn a_study_field_previews_as_rgb_with_the_particle_where_its_nodes_are() {
     let scene = plan.scene(key);
     let field = DamageField::read_png(&field_png, scene.body.lattice()).unwrap();
     let raster = Raster::new(&field.lattice, FILE_ACROSS, 2);
-    let left = output::damage_figure(&field.lattice, &field.damage(), None).width();
+    let left = output::damage_figure(&field.lattice, &field.damage(), None, &[]).width();
     let nodes = field.broken.len();
     // The damage panel, then the fragments panel (where the flood fill finds only fragments and
     // crack nodes, every node is coloured, black included).
@@ -158,8 +158,23 @@ fn a_study_field_previews_as_rgb_with_the_particle_where_its_nodes_are() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("no such file"));
 }
 
+/// The run of plate-grey pixels in column `x` of `img`, from row `y` on by steps of `dy`
+/// (−1: upwards), and the row where it stops (`None`: at the picture's edge).
+fn grey_run(img: &RgbImage, x: u32, y: u32, dy: i32) -> (u32, Option<u32>) {
+    let mut n = 0;
+    let mut at = i64::from(y);
+    while (0..i64::from(img.height())).contains(&at) {
+        if *img.get_pixel(x, at as u32) != output::PLATE_GREY {
+            return (n, Some(at as u32));
+        }
+        n += 1;
+        at += i64::from(dy);
+    }
+    (n, None)
+}
+
 #[test]
-fn the_run_pictures_keep_their_field_at_the_top_left_with_a_legend() {
+fn the_run_pictures_show_their_field_pixel_for_pixel_between_the_plates() {
     let dir = common::temp_dir("run-pictures");
     let scene = common::ok_scene("small_defective.ron");
     let mut sim = perigrain::sim::Sim::from_scene(&scene).unwrap();
@@ -169,33 +184,99 @@ fn the_run_pictures_keep_their_field_at_the_top_left_with_a_legend() {
         let mut q = sim.world.query::<&perigrain::prelude::Lattice>();
         q.iter(&sim.world).next().unwrap().clone()
     };
-    let path = dir.join("damage.png");
-    output::write_damage_png(&path, &lattice, &r.damage).unwrap();
-    let img = image::open(&path).unwrap().into_rgb8();
+    // The Brazilian test's two plates, the top one (normal downwards) first.
+    let mut plates = sim.plates();
+    plates.sort_by(|a, b| a.normal.y.total_cmp(&b.normal.y));
+    assert_eq!(plates.len(), 2);
     let raster = Raster::new(&lattice, FILE_ACROSS, 2);
+    let bands: Vec<PlateBand> = plates.iter().map(|p| PlateBand::new(&raster, p)).collect();
+    let px_per_m = raster.px_per_spacing / lattice.spacing;
+    // Each plate started touching the disk's contact surface, which on the square grid is the
+    // edge of the field's box, and has pressed in by its travel (pixels; the run goes past the
+    // peak, crushing under the plates), less than a band: the top band reaches that much less
+    // above the field's box, so the field sits that much higher than a band below the top.
+    let pressed: Vec<f64> = plates.iter().map(|p| p.travel() * px_per_m).collect();
+    for &t in &pressed {
+        assert!(t > 0.0 && t < PLATE_BAND - 1.0, "{t} pixels");
+    }
+    let (x0, y0) = output::field_at(&raster, &plates);
+    assert_eq!((x0, y0), (0, (PLATE_BAND - pressed[0]).ceil() as u32));
+
+    let path = dir.join("damage.png");
+    output::write_damage_png(&path, &lattice, &r.damage, &plates).unwrap();
+    let img = image::open(&path).unwrap().into_rgb8();
+    // The field pixel for pixel below the top plate's band; around the disk white, or grey
+    // where a band reaches into the field's box.
+    let background = |x: u32, y: u32| {
+        let q = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+        if bands.iter().any(|b| b.covers(q)) {
+            output::PLATE_GREY
+        } else {
+            WHITE
+        }
+    };
     for y in 0..raster.height {
         for x in 0..raster.width {
             let want = raster
                 .node(x, y)
-                .map_or(WHITE, |n| output::damage_colour(r.damage[n]));
-            assert_eq!(*img.get_pixel(x, y), want, "pixel ({x}, {y})");
+                .map_or_else(|| background(x, y), |n| output::damage_colour(r.damage[n]));
+            assert_eq!(*img.get_pixel(x0 + x, y0 + y), want, "pixel ({x}, {y})");
         }
     }
-    // The colour bar to the right, the scale bar below.
-    assert!(img.width() > raster.width && img.height() > raster.height);
+    // The plates: a grey band right above the top pole and right below the bottom one (each
+    // plate touched the disk at the start and has only pressed in since, so no gap), as thick
+    // as PLATE_BAND less what the plate pressed into the pole's nodes (they stay in view),
+    // within a pixel's rounding.
+    let x = raster.width / 2;
+    let column: Vec<u32> = (0..raster.height)
+        .filter(|&y| raster.node(x, y).is_some())
+        .collect();
+    let (pole_top, pole_bottom) = (column[0], *column.last().unwrap());
+    let thick = |run: u32, pressed: f64| (f64::from(run) - (PLATE_BAND - pressed)).abs() <= 1.0;
+    let (above, stop) = grey_run(&img, x, y0 + pole_top - 1, -1);
+    assert!(
+        thick(above, pressed[0]),
+        "{above} grey pixels above the top pole"
+    );
+    assert!(stop.is_none_or(|y| *img.get_pixel(x, y) == WHITE));
+    let (below, stop) = grey_run(&img, x, y0 + pole_bottom + 1, 1);
+    assert!(
+        thick(below, pressed[1]),
+        "{below} grey pixels below the bottom pole"
+    );
+    // Beyond the bottom plate's band, the legend's white (its scale bar and text are further
+    // left and lower).
+    let beyond = stop.expect("the legend below the band");
+    assert_eq!(*img.get_pixel(x, beyond), WHITE);
+    assert!(beyond <= y0 + raster.height + PLATE_BAND as u32);
+    // The bands run across the disk's width: grey at both ends of the top band's middle row
+    // above the field's box.
+    let mid = y0 / 2;
+    for x in [1, raster.width - 2] {
+        assert_eq!(*img.get_pixel(x, mid), output::PLATE_GREY, "({x}, {mid})");
+    }
+    // The colour bar to the right, the scale bar below the bottom plate.
+    assert!(img.width() > raster.width && img.height() > beyond);
     let black_below = (0..img.width())
-        .filter(|&x| *img.get_pixel(x, raster.height + 12) == Rgb([0, 0, 0]))
+        .filter(|&x| *img.get_pixel(x, beyond + 12) == Rgb([0, 0, 0]))
         .count();
     assert!(black_below > 20, "no scale bar: {black_below} black pixels");
 
     let path = dir.join("fragments.png");
-    output::write_fragments_png(&path, &lattice, &r.fragments, 0.3).unwrap();
+    output::write_fragments_png(&path, &lattice, &r.fragments, 0.3, &plates).unwrap();
     let img = image::open(&path).unwrap().into_rgb8();
     let colours = output::fragment_colours(&r.fragments);
     for y in 0..raster.height {
         for x in 0..raster.width {
-            let want = raster.node(x, y).map_or(WHITE, |n| colours[n]);
-            assert_eq!(*img.get_pixel(x, y), want, "pixel ({x}, {y})");
+            let want = raster
+                .node(x, y)
+                .map_or_else(|| background(x, y), |n| colours[n]);
+            assert_eq!(*img.get_pixel(x0 + x, y0 + y), want, "pixel ({x}, {y})");
         }
     }
+    let (above, _) = grey_run(&img, x, y0 + pole_top - 1, -1);
+    assert!(
+        thick(above, pressed[0]),
+        "{above} grey pixels above the top pole"
+    );
 }

@@ -214,11 +214,7 @@ fn suite_runs_a_selection_and_tabulates_it() {
     let json = serde_json::to_value(&report).unwrap();
     assert_eq!(json["cases"][0]["id"], 6);
     assert!(
-        report.cases[0]
-            .plot
-            .as_ref()
-            .unwrap()
-            .png()
+        validation::plot::png(report.cases[0].plot.as_ref().unwrap())
             .unwrap()
             .starts_with(b"\x89PNG")
     );

@@ -189,7 +189,8 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
     });
     let damage = field.damage();
     let fragments = flood_fill(&field.lattice, &damage, threshold).at_least(min_nodes);
-    let left = output::damage_figure(&field.lattice, &damage, scale);
+    // A study keeps no plate positions, so the preview draws no plates.
+    let left = output::damage_figure(&field.lattice, &damage, scale, &[]);
     let right = output::fragments_figure(
         &field.lattice,
         &fragments,
@@ -198,6 +199,7 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
             diameter: None,
             ..s
         }),
+        &[],
     );
     let broken: u64 = field.broken.iter().map(|&b| u64::from(b)).sum::<u64>() / 2;
     // The pictures are in the grid's frame: a turned grid shows its loaded diameter turned.

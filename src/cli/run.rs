@@ -428,13 +428,15 @@ pub fn write_outputs(
     let (nodes, _) = sim.body();
     output::write_nodes_csv(&out.join("nodes.csv"), nodes, r).with_context(|| ctx("nodes.csv"))?;
     let lattice = lattice(sim);
-    output::write_damage_png(&out.join("damage.png"), lattice, &r.damage)
+    let plates = sim.plates();
+    output::write_damage_png(&out.join("damage.png"), lattice, &r.damage, &plates)
         .with_context(|| ctx("damage.png"))?;
     output::write_fragments_png(
         &out.join("fragments.png"),
         lattice,
         &r.fragments,
         sim.scene().output.damage_threshold,
+        &plates,
     )
     .with_context(|| ctx("fragments.png"))?;
     output::write_vtu(&out.join("final.vtu"), nodes, r).with_context(|| ctx("final.vtu"))?;

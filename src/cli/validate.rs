@@ -46,8 +46,7 @@ pub fn validate(args: &ValidateArgs) -> anyhow::Result<i32> {
     for c in &report.cases {
         if let Some(plot) = &c.plot {
             let name = format!("case{}_{}.png", c.id, c.key);
-            let png = plot
-                .png()
+            let png = validation::plot::png(plot)
                 .map_err(|e| anyhow::anyhow!("cannot draw {name}: {e}"))?;
             write(&out.join(&name), &png)?;
         }

@@ -1,32 +1,19 @@
 //! Pictures of a body's fields, in the grid's frame: one square of pixels per node of a square
 //! grid; on a triangular lattice each pixel takes the colour of the nearest node (hexagonal
-//! cells). `damage.png` and `fragments.png` hold the field at their top left, at the scale and in
-//! the colours they always had, with a legend beside and below it: the damage's colour bar, a
-//! scale bar, the fragment count. [`Raster`], [`damage_colour`], [`fragment_colours`] and the
-//! legends are shared with `perigrain preview` and the movie.
+//! cells). `damage.png` and `fragments.png` hold the field at the scale and in the colours they
+//! always had, the loading plates drawn where they stand at the end as grey bands beside it
+//! (which moves the field down by the top plate's band), and a legend beside and below: the
+//! damage's colour bar, a scale bar, the fragment count. [`Raster`], [`damage_colour`],
+//! [`fragment_colours`] and the legends are shared with `perigrain preview` and the movie.
 
 use std::path::Path;
-use std::sync::Once;
 
 use image::{Rgb, RgbImage};
-use plotters::prelude::*;
 
 use crate::analysis::Fragments;
-use crate::components::{Lattice, LatticeKind};
+use crate::components::{Lattice, LatticeKind, Plate};
 use crate::math::Vector;
-
-/// The font of every label.
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-
-/// Registers the shipped DejaVu Sans as plotters' `sans-serif` (plotters' `ab_glyph` backend:
-/// no system font library is needed).
-pub(crate) fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // A valid TrueType font (the study's and the validation's figures load it too).
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
+use crate::plot::draw_text;
 
 /// Pixels across the body in `damage.png` and `fragments.png` (about; at least 2 per node).
 pub const FILE_ACROSS: u32 = 768;
@@ -42,6 +29,12 @@ pub struct Raster {
     pub px_per_spacing: f64,
     /// The node of each pixel, row by row from the top, `u32::MAX` outside the body.
     node: Vec<u32>,
+    /// The top left corner of the picture in the grid's frame (units of `dx`).
+    corner: Vector,
+    /// The grid spacing `dx` (m).
+    spacing: f64,
+    /// The grid's rotation `(cos θ, sin θ)` relative to the plates' frame.
+    rotation: (f64, f64),
 }
 
 impl Raster {
@@ -64,11 +57,20 @@ impl Raster {
                 node[row + px as usize..row + (px + s) as usize].fill(n as u32);
             }
         }
+        // Each node's square of pixels is centred on it: the picture starts half a spacing
+        // before the first column and above the top row.
+        let corner = Vector::new(
+            f64::from(lattice.min[0]) - 0.5,
+            f64::from(lattice.min[1]) + lattice.size[1] as f64 - 0.5,
+        );
         Raster {
             width: w,
             height: h,
             px_per_spacing: f64::from(s),
             node,
+            corner,
+            spacing: lattice.spacing,
+            rotation: lattice.rotation,
         }
     }
 
@@ -134,6 +136,9 @@ impl Raster {
             height: h,
             px_per_spacing: s,
             node,
+            corner: Vector::new(lo.x, hi.y),
+            spacing: dx,
+            rotation: lattice.rotation,
         }
     }
 
@@ -141,6 +146,18 @@ impl Raster {
     pub fn node(&self, x: u32, y: u32) -> Option<usize> {
         let n = self.node[y as usize * self.width as usize + x as usize];
         (n != u32::MAX).then_some(n as usize)
+    }
+
+    /// Where the point `p` (m, in the plates' frame, as the nodes' reference positions are) falls
+    /// in the picture: pixels from its top left corner, the centre of pixel `(x, y)` at
+    /// `(x + 0.5, y + 0.5)`.
+    pub fn pixel_of(&self, p: Vector) -> (f64, f64) {
+        let (c, s) = self.rotation;
+        let g = Vector::new(c * p.x + s * p.y, -s * p.x + c * p.y) / self.spacing;
+        (
+            (g.x - self.corner.x) * self.px_per_spacing,
+            (self.corner.y - g.y) * self.px_per_spacing,
+        )
     }
 
     /// The picture: each node's colour, white outside the body.
@@ -196,9 +213,11 @@ pub struct Scale {
     pub diameter: Option<f64>,
 }
 
-/// What goes beside and below a field's picture.
+/// What goes around a field's picture.
 #[derive(Debug, Clone, Default)]
 pub struct Legend {
+    /// The loading plates, drawn where they stand.
+    pub plates: Vec<Plate>,
     /// The damage colour bar, 0 to 1, to the right.
     pub colour_bar: bool,
     /// A scale bar below.
@@ -211,20 +230,6 @@ pub struct Legend {
 const BAR_MARGIN: u32 = 80;
 /// Height of the legend's band below the field (pixels).
 const BAND: u32 = 60;
-
-/// `text` drawn into `img` with its top left at `(x, y)`, in DejaVu Sans of `size` pixels.
-pub(crate) fn draw_text(img: &mut RgbImage, text: &str, (x, y): (i32, i32), size: f64) {
-    register_font();
-    let dims = img.dimensions();
-    let root = BitMapBackend::with_buffer(img, dims).into_drawing_area();
-    // The font is registered, so drawing cannot fail; a label is not worth an error either way.
-    let _ = root.draw(&Text::new(
-        text.to_string(),
-        (x, y),
-        ("sans-serif", size).into_font().color(&BLACK),
-    ));
-    let _ = root.present();
-}
 
 /// `x` metres in millimetres, without trailing zeros (`10`, `2.5`, `0.05`).
 pub(crate) fn millimetres(x: f64) -> String {
@@ -298,31 +303,149 @@ pub(crate) fn label_colour_bar(
     }
 }
 
-/// `field` (a picture painted from `raster`) with its legend: the field at the top left,
-/// pixel for pixel, the colour bar to its right, the scale bar and the note below.
+/// The grey of the loading plates: neither map has a neutral grey (inferno runs from black
+/// through red to yellow, the fragments' Tableau-10 has none), so a plate never reads as a node.
+pub const PLATE_GREY: Rgb<u8> = Rgb([160, 160, 160]);
+/// Thickness of a plate's band (pixels).
+pub const PLATE_BAND: f64 = 12.0;
+
+/// A plate in a picture: the pixels within [`PLATE_BAND`] of its surface on its solid side,
+/// across the body's extent along it (the plate is a half-plane: its width is the body's).
+#[derive(Debug, Clone, Copy)]
+pub struct PlateBand {
+    /// A point of the surface (pixels of the field, as [`Raster::pixel_of`]).
+    surface: (f64, f64),
+    /// Unit normal into the body's side (pixels: y downwards).
+    normal: (f64, f64),
+    /// The body's extent along the tangent `(−n_y, n_x)`, from `surface` (pixels).
+    across: (f64, f64),
+}
+
+impl PlateBand {
+    /// The band of `plate` in the picture of `raster`.
+    pub fn new(raster: &Raster, plate: &Plate) -> PlateBand {
+        let surface = raster.pixel_of(plate.point);
+        let tip = raster.pixel_of(plate.point + plate.normal * raster.spacing);
+        let (nx, ny) = (tip.0 - surface.0, tip.1 - surface.1);
+        let len = nx.hypot(ny);
+        let normal = (nx / len, ny / len);
+        let t = (-normal.1, normal.0);
+        // A pixel reaches half its width past its centre along the tangent.
+        let half = 0.5 * (t.0.abs() + t.1.abs());
+        let mut across = (f64::INFINITY, f64::NEG_INFINITY);
+        for y in 0..raster.height {
+            for x in 0..raster.width {
+                if raster.node(x, y).is_some() {
+                    let a = (f64::from(x) + 0.5 - surface.0) * t.0
+                        + (f64::from(y) + 0.5 - surface.1) * t.1;
+                    across = (across.0.min(a - half), across.1.max(a + half));
+                }
+            }
+        }
+        if across.0 > across.1 {
+            across = (0.0, 0.0);
+        }
+        PlateBand {
+            surface,
+            normal,
+            across,
+        }
+    }
+
+    /// Whether the band covers the point `q` (pixels of the field).
+    pub fn covers(&self, q: (f64, f64)) -> bool {
+        let (dx, dy) = (q.0 - self.surface.0, q.1 - self.surface.1);
+        let depth = dx * self.normal.0 + dy * self.normal.1;
+        let along = -dx * self.normal.1 + dy * self.normal.0;
+        (-PLATE_BAND..0.0).contains(&depth) && (self.across.0..=self.across.1).contains(&along)
+    }
+
+    /// The band's corners (pixels of the field).
+    fn corners(&self) -> [(f64, f64); 4] {
+        let (n, s) = (self.normal, self.surface);
+        let t = (-n.1, n.0);
+        let at = |a: f64, d: f64| (s.0 + a * t.0 + d * n.0, s.1 + a * t.1 + d * n.1);
+        [
+            at(self.across.0, 0.0),
+            at(self.across.1, 0.0),
+            at(self.across.0, -PLATE_BAND),
+            at(self.across.1, -PLATE_BAND),
+        ]
+    }
+}
+
+/// The margins (pixels: left, top, right, bottom) the bands need beyond the field's box.
+fn margins(raster: &Raster, bands: &[PlateBand]) -> [u32; 4] {
+    let (w, h) = (f64::from(raster.width), f64::from(raster.height));
+    let (mut lo, mut hi) = ((0.0f64, 0.0f64), (w, h));
+    for c in bands.iter().flat_map(PlateBand::corners) {
+        lo = (lo.0.min(c.0), lo.1.min(c.1));
+        hi = (hi.0.max(c.0), hi.1.max(c.1));
+    }
+    // Whole pixels, not one more for a rounding error's worth of band.
+    let px = |v: f64| (v - 1e-6).ceil().max(0.0) as u32;
+    [px(-lo.0), px(-lo.1), px(hi.0 - w), px(hi.1 - h)]
+}
+
+/// Where the field's top left corner is in a picture of [`with_legend`] with `plates`.
+pub fn field_at(raster: &Raster, plates: &[Plate]) -> (u32, u32) {
+    let bands: Vec<PlateBand> = plates.iter().map(|p| PlateBand::new(raster, p)).collect();
+    let [left, top, ..] = margins(raster, &bands);
+    (left, top)
+}
+
+/// `field` (a picture painted from `raster`) with its plates and legend: the field pixel for
+/// pixel at [`field_at`] (the top left when no plate reaches past its top or left side), the
+/// plates' bands around it, the colour bar to the right, the scale bar and the note below.
 pub fn with_legend(raster: &Raster, field: &RgbImage, legend: &Legend) -> RgbImage {
     let (fw, fh) = field.dimensions();
+    let bands: Vec<PlateBand> = legend
+        .plates
+        .iter()
+        .map(|p| PlateBand::new(raster, p))
+        .collect();
+    let [left, top, right_band, bottom_band] = margins(raster, &bands);
+    let (cw, ch) = (left + fw + right_band, top + fh + bottom_band);
     let right = if legend.colour_bar { BAR_MARGIN } else { 0 };
     let below = if legend.scale.is_some() || legend.note.is_some() {
         BAND
     } else {
         0
     };
-    let mut img = RgbImage::from_pixel(fw + right, fh + below, WHITE_PIXEL);
-    image::imageops::replace(&mut img, field, 0, 0);
+    let mut img = RgbImage::from_pixel(cw + right, ch + below, WHITE_PIXEL);
+    image::imageops::replace(&mut img, field, i64::from(left), i64::from(top));
+    // The field shows the reference positions: where a plate has pressed into them, the nodes
+    // stay in view and the band shows only around them.
+    for y in 0..ch {
+        for x in 0..cw {
+            let (fx, fy) = (
+                i64::from(x) - i64::from(left),
+                i64::from(y) - i64::from(top),
+            );
+            let on_node = fx >= 0
+                && fy >= 0
+                && fx < i64::from(fw)
+                && fy < i64::from(fh)
+                && raster.node(fx as u32, fy as u32).is_some();
+            let q = (fx as f64 + 0.5, fy as f64 + 0.5);
+            if !on_node && bands.iter().any(|b| b.covers(q)) {
+                img.put_pixel(x, y, PLATE_GREY);
+            }
+        }
+    }
     if legend.colour_bar && fh >= 40 {
-        let (x, y) = (fw + 12, 26);
-        let size = (16, fh - y - 12);
+        let (x, y) = (cw + 12, top + 26);
+        let size = (16, fh - 38);
         paint_colour_bar(&mut img, (x, y), size, damage_colour);
         label_colour_bar(&mut img, (x, y), size, 15.0);
-        draw_text(&mut img, "damage", ((fw + 4) as i32, 4), 15.0);
+        draw_text(&mut img, "damage", ((cw + 4) as i32, top as i32 + 4), 15.0);
     }
     if let Some(scale) = legend.scale {
         let px_per_m = raster.px_per_spacing / scale.spacing;
         let field_m = f64::from(fw) / px_per_m;
         let bar = round_down_125(0.3 * field_m);
         let len = (bar * px_per_m).round().max(1.0) as u32;
-        let (x, y) = (12u32, fh + 10);
+        let (x, y) = (12u32, ch + 10);
         let len = len.min(img.width().saturating_sub(x + 1));
         for dy in 0..5 {
             for dx in 0..len {
@@ -336,16 +459,23 @@ pub fn with_legend(raster: &Raster, field: &RgbImage, legend: &Legend) -> RgbIma
         draw_text(&mut img, &label, ((x + len + 8) as i32, y as i32 - 6), 15.0);
     }
     if let Some(note) = &legend.note {
-        draw_text(&mut img, note, (12, (fh + 32) as i32), 15.0);
+        draw_text(&mut img, note, (12, (ch + 32) as i32), 15.0);
     }
     img
 }
 
-/// The picture of a damage field with its colour bar (and its scale bar where `scale` is given).
-pub fn damage_figure(lattice: &Lattice, damage: &[f64], scale: Option<Scale>) -> RgbImage {
+/// The picture of a damage field with its colour bar and `plates` (and its scale bar where
+/// `scale` is given).
+pub fn damage_figure(
+    lattice: &Lattice,
+    damage: &[f64],
+    scale: Option<Scale>,
+    plates: &[Plate],
+) -> RgbImage {
     let raster = Raster::new(lattice, FILE_ACROSS, 2);
     let field = raster.paint(|n| damage_colour(damage[n]));
     let legend = Legend {
+        plates: plates.to_vec(),
         colour_bar: true,
         scale,
         note: None,
@@ -353,19 +483,21 @@ pub fn damage_figure(lattice: &Lattice, damage: &[f64], scale: Option<Scale>) ->
     with_legend(&raster, &field, &legend)
 }
 
-/// The picture of the fragments at the damage threshold `threshold` with their count (and a
-/// scale bar where `scale` is given).
+/// The picture of the fragments at the damage threshold `threshold` with their count and
+/// `plates` (and a scale bar where `scale` is given).
 pub fn fragments_figure(
     lattice: &Lattice,
     fragments: &Fragments,
     threshold: f64,
     scale: Option<Scale>,
+    plates: &[Plate],
 ) -> RgbImage {
     let raster = Raster::new(lattice, FILE_ACROSS, 2);
     let colours = fragment_colours(fragments);
     let field = raster.paint(|n| colours[n]);
     let n = fragments.count();
     let legend = Legend {
+        plates: plates.to_vec(),
         colour_bar: false,
         scale,
         note: Some(format!(
@@ -403,29 +535,30 @@ pub fn side_by_side(left: &RgbImage, right: &RgbImage, title: &str) -> RgbImage 
 /// # Errors
 /// I/O errors.
 pub fn save_png(img: &RgbImage, path: &Path) -> std::io::Result<()> {
-    super::write_atomic(path, |w| {
-        let mut buf = Vec::new();
-        img.write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png)
-            .map_err(std::io::Error::other)?;
-        w.write_all(&buf)
-    })
+    let png = crate::plot::png_bytes(img).map_err(std::io::Error::other)?;
+    super::write_atomic(path, |w| w.write_all(&png))
 }
 
-/// The damage field, 0 (dark) to 1 (bright), colour map *inferno*, with its colour bar and a
-/// scale bar (the lattice's spacing is the body's).
+/// The damage field, 0 (dark) to 1 (bright), colour map *inferno*, with its colour bar, a
+/// scale bar (the lattice's spacing is the body's) and the `plates`.
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_damage_png(path: &Path, lattice: &Lattice, damage: &[f64]) -> std::io::Result<()> {
+pub fn write_damage_png(
+    path: &Path,
+    lattice: &Lattice,
+    damage: &[f64],
+    plates: &[Plate],
+) -> std::io::Result<()> {
     let scale = Scale {
         spacing: lattice.spacing,
         diameter: None,
     };
-    save_png(&damage_figure(lattice, damage, Some(scale)), path)
+    save_png(&damage_figure(lattice, damage, Some(scale), plates), path)
 }
 
 /// Fragments (at the damage threshold `threshold`) in categorical colours, crack nodes
-/// (damage ≥ T) and fines black, with their count and a scale bar.
+/// (damage ≥ T) and fines black, with their count, a scale bar and the `plates`.
 ///
 /// # Errors
 /// I/O errors.
@@ -434,13 +567,14 @@ pub fn write_fragments_png(
     lattice: &Lattice,
     fragments: &Fragments,
     threshold: f64,
+    plates: &[Plate],
 ) -> std::io::Result<()> {
     let scale = Scale {
         spacing: lattice.spacing,
         diameter: None,
     };
     save_png(
-        &fragments_figure(lattice, fragments, threshold, Some(scale)),
+        &fragments_figure(lattice, fragments, threshold, Some(scale), plates),
         path,
     )
 }
@@ -448,6 +582,67 @@ pub fn write_fragments_png(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::discretize::disk_lattice;
+
+    /// Turns `v` (grid's frame) into the plates' frame, as the spawn turns the nodes.
+    fn turn(v: Vector, (c, s): (f64, f64)) -> Vector {
+        Vector::new(c * v.x - s * v.y, s * v.x + c * v.y)
+    }
+
+    #[test]
+    fn a_reference_position_falls_on_its_own_node_in_the_picture() {
+        // Turned by 30°, each node's reference position (plates' frame) maps to a pixel showing
+        // that node: on the square grid to the centre of its square of pixels exactly (up to
+        // rounding), on the triangular lattice to a pixel of its cell.
+        let rotation = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        for kind in [LatticeKind::Square, LatticeKind::Triangular] {
+            let mut lattice = disk_lattice(kind, 32, 2e-4);
+            lattice.rotation = rotation;
+            let raster = Raster::new(&lattice, 256, 2);
+            for (n, &c) in lattice.cell.iter().enumerate() {
+                let (x, y) = raster.pixel_of(turn(lattice.position(c), rotation));
+                assert_eq!(
+                    raster.node(x as u32, y as u32),
+                    Some(n),
+                    "{kind:?} node {n}"
+                );
+                if kind == LatticeKind::Square {
+                    let s = raster.px_per_spacing;
+                    let cx = (f64::from(c[0] - lattice.min[0]) + 0.5) * s;
+                    let cy = (lattice.size[1] as f64 - f64::from(c[1] - lattice.min[1]) - 0.5) * s;
+                    assert!((x - cx).abs() < 1e-9 && (y - cy).abs() < 1e-9, "node {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_turned_plate_is_a_turned_band_beside_the_disk() {
+        // The top plate of a disk on a grid turned by 30°: in the grid's frame it touches the
+        // disk 30° from the picture's top, on the side away from the centre. A point just
+        // outside the disk along that direction is in the band; one just inside is not; so is
+        // a point further out than the band's thickness.
+        let rotation = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let mut lattice = disk_lattice(LatticeKind::Square, 32, 2e-4);
+        lattice.rotation = rotation;
+        let raster = Raster::new(&lattice, 256, 2);
+        let radius = 16.0 * 2e-4;
+        let plate = Plate::new(Vector::new(0.0, radius), Vector::new(0.0, -1.0));
+        let band = PlateBand::new(&raster, &plate);
+        let px_per_m = raster.px_per_spacing / 2e-4;
+        let along = |d: f64| raster.pixel_of(Vector::new(0.0, radius + d / px_per_m));
+        assert!(band.covers(along(1.0)) && band.covers(along(PLATE_BAND - 1.0)));
+        assert!(!band.covers(along(-1.0)) && !band.covers(along(PLATE_BAND + 1.0)));
+        // The plate's contact point is turned 30° clockwise from the picture's top (the grid is
+        // turned 30° anticlockwise from the plates).
+        let (cx, cy) = raster.pixel_of(Vector::ZERO);
+        let (x, y) = along(0.0);
+        let angle = (x - cx).atan2(cy - y).to_degrees();
+        assert!((angle - 30.0).abs() < 1e-9, "{angle}°");
+        // The band reaches past the field's top: the margin holds it.
+        let [left, top, right, bottom] = margins(&raster, &[band]);
+        assert!(top > 0 && bottom == 0, "{left} {top} {right} {bottom}");
+    }
 
     #[test]
     fn scale_bars_are_round_lengths() {

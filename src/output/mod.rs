@@ -11,9 +11,9 @@ mod tables;
 mod vtu;
 
 pub use images::{
-    FILE_ACROSS, Legend, Raster, SIDE_GAP, Scale, TITLE_BAND, damage_colour, damage_figure,
-    fragment_colours, fragments_figure, save_png, side_by_side, with_legend, write_damage_png,
-    write_fragments_png,
+    FILE_ACROSS, Legend, PLATE_BAND, PLATE_GREY, PlateBand, Raster, SIDE_GAP, Scale, TITLE_BAND,
+    damage_colour, damage_figure, field_at, fragment_colours, fragments_figure, save_png,
+    side_by_side, with_legend, write_damage_png, write_fragments_png,
 };
 pub use movie::{FRAME_SIZE, FRAMES_FILE, FrameHead, FrameLog, MOVIE_FILE, write_movie};
 pub use pvd::write_pvd;

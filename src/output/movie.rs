@@ -26,10 +26,9 @@ use std::path::Path;
 use image::{Rgb, RgbImage};
 use plotters::prelude::*;
 
-use super::images::{
-    Raster, damage_colour, draw_text, label_colour_bar, paint_colour_bar, register_font,
-};
+use super::images::{Raster, damage_colour, label_colour_bar, paint_colour_bar};
 use crate::components::Lattice;
+use crate::plot::{draw_text, register_font, style_mesh};
 use crate::resources::ForceSample;
 
 /// The movie, in the run's output folder.
@@ -408,20 +407,16 @@ impl Axes {
             .y_label_area_size(56)
             .build_cartesian_2d(self.x.0..self.x.1, self.y.0..self.y.1)
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("displacement ({})", self.x_unit.1))
+        let (x_tick, y_tick) = (|v: &f64| tick(*v, self.x), |v: &f64| tick(*v, self.y));
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(format!("displacement ({})", self.x_unit.1))
             .y_desc(format!("force ({})", self.y_unit.1))
             .x_labels(5)
             .y_labels(5)
-            .x_label_formatter(&|v| tick(*v, self.x))
-            .y_label_formatter(&|v| tick(*v, self.y))
-            .label_style(("sans-serif", 11))
-            .axis_desc_style(("sans-serif", 12))
-            .light_line_style(RGBColor(235, 235, 235))
-            .bold_line_style(RGBColor(210, 210, 210))
-            .draw()
-            .map_err(|e| err(&e))?;
+            .x_label_formatter(&x_tick)
+            .y_label_formatter(&y_tick)
+            .bold_line_style(RGBColor(210, 210, 210));
+        style_mesh(&mut mesh, 11, 12).draw().map_err(|e| err(&e))?;
         let (xu, yu) = (self.x_unit.0, self.y_unit.0);
         let now = (head.displacement / xu, head.force / yu);
         let curve: Vec<(f64, f64)> = samples

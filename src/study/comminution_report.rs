@@ -9,9 +9,10 @@ use super::comminution::{
     Comminution, ImpactBreakage, ImpactLevel, SizeInput, SizeLaw, T_N, breakage_functions_csv,
     breakage_matrix_csv,
 };
-use super::figures::{self, Chart, Series, Style};
+use super::figures;
 use super::stats::Interval;
 use super::table::write_atomic;
+use crate::plot::{Chart, Series, Style};
 
 /// The breakage matrix file of a report.
 pub const BREAKAGE_MATRIX_CSV: &str = "breakage_matrix.csv";
@@ -86,6 +87,7 @@ pub fn write(
                 y_label: "P_B: cumulative breakage probability".into(),
                 log_x: true,
                 log_y: false,
+                y_range: None,
                 series,
             },
             fig_dir,
@@ -131,6 +133,7 @@ pub fn write(
                 y_label: "cumulative mass fraction finer".into(),
                 log_x: true,
                 log_y: true,
+                y_range: None,
                 series,
             },
             fig_dir,
@@ -218,6 +221,7 @@ fn impact_figures(
             y_label: "fraction broken (largest fragment < 90% of the mass)".into(),
             log_x: true,
             log_y: false,
+            y_range: None,
             series: p_series,
         },
         fig_dir,
@@ -230,6 +234,7 @@ fn impact_figures(
             y_label: "t10: mass fraction finer than D/10".into(),
             log_x: true,
             log_y: false,
+            y_range: None,
             series: t_series,
         },
         fig_dir,

@@ -8,13 +8,14 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::StudyError;
-use super::figures::{self, Chart, Series, Style};
+use super::figures;
 use super::spec::Point;
 use super::stats;
 use super::table::{TestRow, write_atomic};
 use crate::analysis::CrackPattern;
 use crate::discretize::{Defects, sample_defects, segment_meets_disk, segments_cross};
 use crate::math::Vector;
+use crate::plot::{Chart, Series, Style};
 use crate::scene::Scene;
 
 /// The per-test file of a report.
@@ -324,6 +325,7 @@ pub fn write(
                 y_label: y_label.to_string(),
                 log_x,
                 log_y: false,
+                y_range: None,
                 series: s,
             };
             figures::draw_chart(&c, fig_dir, name)?;

@@ -18,13 +18,14 @@ use super::comminution::{self, Comminution, SizeInput};
 use super::comminution_report;
 use super::crack_report::{self, CrackPointFit, CrackTest};
 use super::damage::DamageField;
-use super::figures::{self, Chart, Series, Style, WeibullPanel};
+use super::figures::{self, WeibullPanel};
 pub use super::merge::{Merged, merge};
 use super::runner::{DAMAGE_DIR, SHARD_FILE, STUDY_RON, damage_path, study_text};
 use super::spec::{Analysis, Point, Reference, TestKey, sample_seed};
 use super::stats::{self, Interval, LinearFit, Weibull};
 use super::table::{self, REFERENCES_CSV, TESTS_CSV, TestRow, write_atomic};
 use crate::analysis::flood_fill;
+use crate::plot::{Chart, Series, Style};
 use crate::scene::Derived;
 
 /// The figures folder of a report.
@@ -766,6 +767,7 @@ fn draw_figures(
                 y_label: "mean fragment area / particle area".into(),
                 log_x,
                 log_y: false,
+                y_range: None,
                 series: series
                     .into_iter()
                     .enumerate()
@@ -791,6 +793,7 @@ fn draw_figures(
                 y_label: "mean number of fragments".into(),
                 log_x,
                 log_y: false,
+                y_range: None,
                 series: series
                     .into_iter()
                     .enumerate()
@@ -815,6 +818,7 @@ fn draw_figures(
                 y_label: "mean number of fragments".into(),
                 log_x: false,
                 log_y: true,
+                y_range: None,
                 series: fits
                     .points
                     .iter()
@@ -883,6 +887,7 @@ fn draw_figures(
                 y_label: "mean σ_t / σ_th".into(),
                 log_x: true,
                 log_y: true,
+                y_range: None,
                 series: all,
             },
         )?;
@@ -923,6 +928,7 @@ fn draw_figures(
                 y_label: "P(fragment area ≥ a)".into(),
                 log_x: true,
                 log_y: true,
+                y_range: None,
                 series,
             },
         )?;
@@ -956,6 +962,7 @@ fn draw_figures(
                 y_label: "mean number of defects per test".into(),
                 log_x,
                 log_y: true,
+                y_range: None,
                 series,
             },
         )?;

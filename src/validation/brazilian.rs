@@ -21,7 +21,7 @@ use crate::scene::{Body, Scene};
 use crate::sim::Sim;
 
 use super::measure::{plate_forces, stop_plates, top_plate};
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// The elastic Brazilian scene of `mode` (Full: the file's 128 nodes per diameter; Quick: 64, with
 /// the plate travelling 300 µm, past the 2 × 156 µm in which its pole nodes sink into the
@@ -246,9 +246,9 @@ pub fn elastic_disk_case(s: &Scene) -> CaseReport {
         alpha.to_degrees()
     ));
     let eta: Vec<Real> = (0..=200).map(|k| -0.95 + 1.9 * k as Real / 200.0).collect();
-    r.plot = Some(Plot {
+    r.plot = Some(Chart {
         y_range: Some((-8.0, 2.0)),
-        ..Plot::new(
+        ..Chart::new(
             "Case 3: stress along the loaded diameter, units of 2F/(πD)",
             "y / R",
             "σ / (2F/(πD))",
@@ -256,18 +256,18 @@ pub fn elastic_disk_case(s: &Scene) -> CaseReport {
         .with(Series::new(
             "σxx, engine",
             diam.iter().map(|p| (p.0, p.1)).collect(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::new(
             "σyy, engine",
             diam.iter().map(|p| (p.0, p.2)).collect(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::hline("σxx, point load (1)", 1.0, -1.0, 1.0))
         .with(Series::new(
             "σyy, point load",
             eta.iter().map(|&e| (e, sigma_yy_point(e))).collect(),
-            SeriesStyle::Dashed,
+            Style::Dashed,
         ))
     });
     r

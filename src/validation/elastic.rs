@@ -16,7 +16,7 @@ use crate::scene::{BrazilianSpec, TensionSpec};
 use crate::sim::Sim;
 
 use super::measure::line_fit;
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// What one tension run gives.
 #[derive(Debug, Clone)]
@@ -332,7 +332,7 @@ pub fn youngs_modulus_case(calibrated: &Scene, expected_e: Real) -> CaseReport {
     ));
     let y_end = mc.profile.iter().map(|p| p.0).fold(0.0, Real::max);
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 1: σxx across the section of the tension specimen",
             "y / dx",
             "σxx / (E·εxx)",
@@ -340,12 +340,12 @@ pub fn youngs_modulus_case(calibrated: &Scene, expected_e: Real) -> CaseReport {
         .with(Series::new(
             "calibrated c",
             mc.profile.clone(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::new(
             "analytic c",
             ma.profile.clone(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::hline("continuum (1)", 1.0, -y_end, y_end))
         .with(Series::hline(
@@ -432,7 +432,7 @@ pub fn poisson_ratio_case(s: &Scene) -> CaseReport {
         ]
     };
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 2: lateral displacement across the bulk",
             "y (mm)",
             "mean u_y (µm)",
@@ -440,13 +440,13 @@ pub fn poisson_ratio_case(s: &Scene) -> CaseReport {
         .with(Series::new(
             "measured (row means, central half)",
             m.lateral.iter().map(|p| (p.0 * 1e3, p.1 * 1e6)).collect(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
-        .with(Series::new("ν = 1/3", line(1.0 / 3.0), SeriesStyle::Dashed))
+        .with(Series::new("ν = 1/3", line(1.0 / 3.0), Style::Dashed))
         .with(Series::new(
             format!("ν = {:.4} (family)", d.family.poisson_ratio),
             line(d.family.poisson_ratio),
-            SeriesStyle::Dashed,
+            Style::Dashed,
         )),
     );
     r

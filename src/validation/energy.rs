@@ -10,7 +10,7 @@ use crate::scene::{Body, Scene, SceneError, TimeStepSpec};
 use crate::sim::Sim;
 
 use super::measure::{kinetic_energy, line_fit, strain_energy};
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// Energy growth that counts as a blow-up: at the default step the energy stays within 1e-3 of
 /// its start, and an unstable step multiplies it by more than this within a few hundred steps.
@@ -139,7 +139,7 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         blown_at.map_or("never (within 2000 steps)".to_string(), |k| format!("within {k} steps"))
     ));
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 5: total energy error without damping or contact (limit ±1e-3)",
             "step",
             "(E − E0) / E0",
@@ -147,7 +147,7 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         .with(Series::new(
             format!("dt = {:.2} dt_crit", d.dt / d.dt_critical),
             drift,
-            SeriesStyle::Line,
+            Style::Line,
         )),
     );
     r

@@ -17,7 +17,7 @@ use crate::math::{Real, Vector};
 use crate::scene::{Derived, EdgeWeights, LatticeKind, Micromodulus, Scene, family};
 use crate::sim::Sim;
 
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// The part of the stated discretization error that comes from sampling a finite straight cut on
 /// the lattice (its position across the grid and its length of 60 spacings), beside the family's
@@ -167,7 +167,7 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
         100.0 * (family_ratio(kind, hf, w, PI / 4.0) - 1.0)
     ));
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 6: energy to break the bonds across a cut, over G",
             "angle of the cut's normal to the grid axis (degrees)",
             "G_discrete / G",
@@ -175,12 +175,12 @@ pub fn fracture_energy_case(s: &Scene) -> CaseReport {
         .with(Series::new(
             "family quadrature (stencil)",
             curve,
-            SeriesStyle::Line,
+            Style::Line,
         ))
         .with(Series::new(
             "engine bonds, straight cuts",
             measured,
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::hline("continuum G", 1.0, 0.0, 90.0)),
     );

@@ -21,7 +21,7 @@ use crate::resources::Clock;
 use crate::scene::{Body, Scene};
 use crate::sim::{Sim, StepSystems};
 
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// Steps of the load's ramp: about 25 periods of the block's bounce on its contact springs, slow
 /// enough that it excites little of the bounce.
@@ -328,12 +328,12 @@ pub fn friction(mode: Mode) -> CaseReport {
                 .iter()
                 .map(|b| (b.step as Real, -b.friction / norm))
                 .collect(),
-            SeriesStyle::Line,
+            Style::Line,
         )
     };
     let mu_n = s.contact.friction * NORMAL_LOAD;
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 10: friction on the block over μN (load ramped, then held)",
             "step",
             "friction / μN",

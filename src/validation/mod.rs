@@ -16,8 +16,9 @@
 //! | 10 [`friction::friction`] | a block sticks under a push below `μN` and slides at `μN` above it |
 //!
 //! Each case returns a [`CaseReport`]: its [`Check`]s (measured, expected, tolerance, verdict),
-//! notes and a [`Plot`]. [`Mode::Quick`] runs smaller versions of the same scenes (what
-//! `cargo test --release --test verification` runs); [`Mode::Full`] the sizes of the report.
+//! notes and a [`Chart`] (drawn in [`plot::LOOK`]). [`Mode::Quick`] runs smaller versions of the
+//! same scenes (what `cargo test --release --test verification` runs); [`Mode::Full`] the sizes of
+//! the report.
 
 pub mod brazilian;
 pub mod elastic;
@@ -33,8 +34,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+pub use crate::plot::{Chart, Series, Style};
 pub use measure::{kinetic_energy, line_fit, strain_energy};
-pub use plot::{Plot, Series, SeriesStyle};
 
 use crate::scene::Scene;
 
@@ -165,7 +166,7 @@ pub struct CaseReport {
     pub wall_seconds: f64,
     /// The case's figure.
     #[serde(skip)]
-    pub plot: Option<Plot>,
+    pub plot: Option<Chart>,
     /// Extra images (file name, PNG bytes), e.g. damage maps.
     #[serde(skip)]
     pub images: Vec<(String, Vec<u8>)>,

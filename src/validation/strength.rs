@@ -15,7 +15,7 @@ use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
 use super::measure::line_fit;
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// A straight line fitted through the crack nodes of the central part of a disk.
 #[derive(Debug, Clone, Copy)]
@@ -121,7 +121,7 @@ pub fn run_brazilian(scene: &Scene) -> RunOutcome {
         std::process::id(),
         sim.state_hash()
     ));
-    let damage_png = crate::output::write_damage_png(&tmp, lattice, &r.damage)
+    let damage_png = crate::output::write_damage_png(&tmp, lattice, &r.damage, &sim.plates())
         .ok()
         .and_then(|()| std::fs::read(&tmp).ok())
         .unwrap_or_default();
@@ -246,7 +246,7 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
     r.note(describe("v/2", &b));
     r.note(describe("2× damping", &c));
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             format!("Case 7: defect-free disk, {n} nodes per diameter"),
             "plate travel (µm)",
             "plate force (kN/m)",
@@ -254,17 +254,17 @@ pub fn quasi_static_case(base: &Scene, runs: &mut Runs) -> CaseReport {
         .with(Series::new(
             format!("v = {plate_speed} m/s, ζ = {}", base.damping.ratio),
             a.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         ))
         .with(Series::new(
             format!("v = {} m/s", 0.5 * plate_speed),
             b.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         ))
         .with(Series::new(
             format!("ζ = {}", damped.damping.ratio),
             c.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         )),
     );
     r
@@ -355,21 +355,21 @@ pub fn resolution_case(base: &Scene, ns: [u32; 3], runs: &mut Runs) -> CaseRepor
         .zip(&q)
         .map(|(&n, &v)| (f64::from(n), v))
         .collect();
-    r.plot = Some(Plot {
+    r.plot = Some(Chart {
         log_x: true,
-        ..Plot::new(
+        ..Chart::new(
             "Case 8: defect-free Brazilian strength vs resolution (fixed G)",
             "nodes per diameter",
             "σt / (E·s0)",
         )
-        .with(Series::new("engine", pts, SeriesStyle::Markers))
+        .with(Series::new("engine", pts, Style::Markers))
         .with(Series::new(
             "Richardson extrapolation",
             vec![
                 (f64::from(ns[0]), extrapolated),
                 (f64::from(ns[2]), extrapolated),
             ],
-            SeriesStyle::Dashed,
+            Style::Dashed,
         ))
     });
     r
@@ -520,30 +520,26 @@ pub fn grid_orientation_case(
         }
     }
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             format!("Case 9: grid at 0° and {angle}°, {n} nodes per diameter"),
             "plate travel (µm)",
             "plate force (kN/m)",
         )
-        .with(Series::new(
-            "defective, 0°",
-            d0.curve.clone(),
-            SeriesStyle::Line,
-        ))
+        .with(Series::new("defective, 0°", d0.curve.clone(), Style::Line))
         .with(Series::new(
             format!("defective, {angle}°"),
             d1.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         ))
         .with(Series::new(
             "defect-free, 0°",
             i0.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         ))
         .with(Series::new(
             format!("defect-free, {angle}°"),
             i1.curve.clone(),
-            SeriesStyle::Line,
+            Style::Line,
         )),
     );
     r

@@ -14,7 +14,7 @@ use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
 use super::measure::line_fit;
-use super::{CaseReport, Check, Mode, Plot, Series, SeriesStyle, Tolerance, scene, scenes};
+use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// A measured pulse track.
 #[derive(Debug, Clone)]
@@ -197,7 +197,7 @@ pub fn wave_speed_case(plane: &Scene, strip: &Scene) -> CaseReport {
         }
     };
     r.plot = Some(
-        Plot::new(
+        Chart::new(
             "Case 4: position of the pulse peak",
             "t (µs)",
             "x peak (mm)",
@@ -205,23 +205,19 @@ pub fn wave_speed_case(plane: &Scene, strip: &Scene) -> CaseReport {
         .with(Series::new(
             "plane wave, engine",
             a.samples.iter().map(|p| (us(p.0), mm(p.1))).collect(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
         .with(Series::new(
             "slope sqrt(E/(ρ(1−ν²)))",
             line(&a, cp),
-            SeriesStyle::Dashed,
+            Style::Dashed,
         ))
         .with(Series::new(
             "free strip, engine",
             b.samples.iter().map(|p| (us(p.0), mm(p.1))).collect(),
-            SeriesStyle::Markers,
+            Style::Markers,
         ))
-        .with(Series::new(
-            "slope sqrt(E/ρ)",
-            line(&b, cb),
-            SeriesStyle::Dashed,
-        )),
+        .with(Series::new("slope sqrt(E/ρ)", line(&b, cb), Style::Dashed)),
     );
     r
 }
