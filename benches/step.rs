@@ -2,13 +2,15 @@
 //! the reference problem (the default scene: a disk of 256 nodes per diameter, 51 433 nodes,
 //! 712 520 bonds) with the memory per bond; one whole test at 128 and at 256 nodes per diameter;
 //! a small study (tests in parallel against threads in each test). Throughput is in bond updates
-//! per second (each bond counted once per step), or tests per second for the study.
+//! per second (each bond counted once per step), or tests per second for the study. The force
+//! loop is measured on the default path and on each instruction set the CPU runs; the rest run on
+//! the default, which `PERIGRAIN_SIMD` sets (`portable`, `avx2`, `avx512`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use perigrain::components::Precision;
 use perigrain::prelude::*;
 use perigrain::scene::BrazilianSpec;
-use perigrain::systems::forces::{bond_forces, bond_forces_csr};
+use perigrain::systems::forces::{Simd, bond_forces, bond_forces_csr, bond_forces_on};
 
 fn reference() -> Sim {
     let mut scene =
@@ -52,6 +54,17 @@ fn bench_forces(c: &mut Criterion) {
                     b.iter(|| bond_forces(&nodes.pos, &mut grid, &mut force, &mut smax))
                 })
             });
+            // Every instruction set this CPU runs (the default above is the widest, or the one
+            // `PERIGRAIN_SIMD` names).
+            for simd in Simd::ALL.into_iter().filter(|s| s.available()) {
+                g.bench_function(format!("grid_{name}_{}_{n}_threads", simd.name()), |b| {
+                    pool.install(|| {
+                        b.iter(|| {
+                            bond_forces_on(simd, &nodes.pos, &mut grid, &mut force, &mut smax)
+                        })
+                    })
+                });
+            }
         }
         g.bench_function(format!("csr_f64_{n}_threads"), |b| {
             pool.install(|| b.iter(|| bond_forces_csr(&nodes.pos, bonds, &mut force, &mut smax)))

@@ -2,6 +2,9 @@
 //! [`StepSystems::Forces`](crate::sim::StepSystems::Forces); it is the first writer of the step's
 //! forces, so it overwrites them.
 
+use std::ops::{AddAssign, SubAssign};
+use std::sync::OnceLock;
+
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
@@ -23,6 +26,114 @@ const SEGMENT: usize = 256;
 const TINY_LENGTH: Real = 1e-300;
 const TINY_LENGTH32: f32 = 1e-30;
 
+/// The environment variable that picks the force loop's instruction set (see [`Simd::selected`]).
+pub const SIMD_VAR: &str = "PERIGRAIN_SIMD";
+
+/// The instruction set the force loop is compiled for, chosen at run time. Every path gives the
+/// same bits: each lane does the same IEEE operations in the same order as the scalar code (Rust
+/// never fuses a multiply and an add, `sqrt` and division are correctly rounded, and the loop
+/// has no reductions across lanes), so only the speed differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Simd {
+    /// The target's baseline (SSE2 on x86-64: 4 lanes of `f32`, 2 of `f64`).
+    Portable,
+    /// AVX2: 8 lanes of `f32`, 4 of `f64`.
+    Avx2,
+    /// AVX-512 F, VL, BW and DQ (the x86-64-v4 set): 16 lanes of `f32`, 8 of `f64`.
+    Avx512,
+}
+
+impl Simd {
+    /// Every path, narrowest first.
+    pub const ALL: [Simd; 3] = [Simd::Portable, Simd::Avx2, Simd::Avx512];
+
+    /// The name [`SIMD_VAR`] takes for this path.
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Portable => "portable",
+            Simd::Avx2 => "avx2",
+            Simd::Avx512 => "avx512",
+        }
+    }
+
+    /// The path of that name (ASCII case ignored).
+    pub fn from_name(name: &str) -> Option<Simd> {
+        Simd::ALL
+            .into_iter()
+            .find(|s| s.name().eq_ignore_ascii_case(name.trim()))
+    }
+
+    /// Whether this CPU runs the path.
+    pub fn available(self) -> bool {
+        match self {
+            Simd::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest path this CPU runs (each path's CPUs run the narrower ones).
+    pub fn widest() -> Simd {
+        Simd::ALL
+            .into_iter()
+            .rev()
+            .find(|s| s.available())
+            .unwrap_or(Simd::Portable)
+    }
+
+    /// The path for a value of [`SIMD_VAR`] (`None` or empty: unset), and the warning to print
+    /// when the value is not honoured: an unknown name, or a path this CPU lacks, gives the
+    /// widest path it has.
+    pub fn choose(request: Option<&str>) -> (Simd, Option<String>) {
+        let widest = Simd::widest();
+        let Some(name) = request.filter(|r| !r.trim().is_empty()) else {
+            return (widest, None);
+        };
+        match Simd::from_name(name) {
+            Some(s) if s.available() => (s, None),
+            Some(s) => (
+                widest,
+                Some(format!(
+                    "{SIMD_VAR}={name}: this CPU lacks {}, the force loop runs on {}",
+                    s.name(),
+                    widest.name()
+                )),
+            ),
+            None => (
+                widest,
+                Some(format!(
+                    "{SIMD_VAR}={name:?} is not one of portable, avx2, avx512; the force loop runs on {}",
+                    widest.name()
+                )),
+            ),
+        }
+    }
+
+    /// The path [`bond_forces`] takes: the one [`SIMD_VAR`] names (`portable`, `avx2` or
+    /// `avx512`, for tests and benchmarks), else the widest this CPU runs. Read once per process;
+    /// a value not honoured is said once on stderr (see [`Simd::choose`]).
+    pub fn selected() -> Simd {
+        static SELECTED: OnceLock<Simd> = OnceLock::new();
+        *SELECTED.get_or_init(|| {
+            let request = std::env::var_os(SIMD_VAR).map(|v| v.to_string_lossy().into_owned());
+            let (simd, warning) = Simd::choose(request.as_deref());
+            if let Some(w) = warning {
+                eprintln!("warning: {w}");
+            }
+            simd
+        })
+    }
+}
+
 /// Sets `force[i] = Σ_j k_ij · s_ij · (x_j − x_i)/|x_j − x_i|` over the intact bonds of `i`, with
 /// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` (−∞ without
 /// intact bonds). The stiffness is read as `f32` (relative error 6e-8, far below every tolerance).
@@ -37,6 +148,12 @@ const TINY_LENGTH32: f32 = 1e-30;
 /// count. That order is not the CSR row order, so the sums agree with [`bond_forces_csr`] to
 /// rounding, not bit for bit (each bond's force is the same bits as there).
 ///
+/// In `f64` the loop works from the positions; in `f32` (the default) from the displacements
+/// relative to the reference grid, with the stretch from the displacement difference
+/// (`|η|² − |ξ|² = 2ξ·Δu + Δu²` has no cancellation), one division per bond and `f32` sums:
+/// deterministic like the `f64` loop, and within `f32` rounding of it (the tests bound the
+/// difference). Runs on [`Simd::selected`], the same bits on every path.
+///
 /// Returns the largest of `max_stretch` (a maximum: the same whatever the thread count).
 pub fn bond_forces(
     pos: &[Vector],
@@ -44,10 +161,209 @@ pub fn bond_forces(
     force: &mut [Vector],
     max_stretch: &mut [Real],
 ) -> Real {
-    match grid.precision {
-        Precision::F64 => bond_forces_f64(pos, grid, force, max_stretch),
-        Precision::F32 => bond_forces_f32(pos, grid, force, max_stretch),
+    bond_forces_on(Simd::selected(), pos, grid, force, max_stretch)
+}
+
+/// [`bond_forces`] on the path `simd`, which this CPU must run ([`Simd::available`]; panics
+/// otherwise).
+pub fn bond_forces_on(
+    simd: Simd,
+    pos: &[Vector],
+    grid: &mut StencilBonds,
+    force: &mut [Vector],
+    max_stretch: &mut [Real],
+) -> Real {
+    assert!(simd.available(), "this CPU lacks {}", simd.name());
+    let n = pos.len();
+    assert_eq!(force.len(), n);
+    assert_eq!(max_stretch.len(), n);
+    assert_eq!(grid.cell_of_node.len(), n);
+    let StencilBonds {
+        precision,
+        width,
+        rows,
+        pad,
+        slot_offset,
+        slot_inv_len,
+        k,
+        cell_of_node,
+        row_span,
+        row_nodes,
+        slot_xi,
+        slot_len,
+        x0,
+        y0,
+        scratch32,
+        x,
+        y,
+        fx,
+        fy,
+        smax,
+        ..
+    } = grid;
+    let shape = Shape {
+        width: *width,
+        rows: *rows,
+        pad: *pad,
+        block: BLOCK_ROWS.max(*pad),
+        cells: *width * *rows,
+        row_span,
+        row_nodes,
+        cell_of_node,
+        k,
+        slot_offset,
+    };
+    let out = (force, max_stretch);
+    match precision {
+        Precision::F64 => sweep(
+            simd,
+            &shape,
+            [x, y, fx, fy, smax],
+            |n, _| (pos[n].x, pos[n].y),
+            |s| slot_inv_len[s],
+            out,
+        ),
+        Precision::F32 => {
+            let [ux, uy, fx, fy, smax] = scratch32;
+            sweep(
+                simd,
+                &shape,
+                [ux, uy, fx, fy, smax],
+                |n, c| ((pos[n].x - x0[c]) as f32, (pos[n].y - y0[c]) as f32),
+                |s| (slot_xi[s], slot_len[s]),
+                out,
+            )
+        }
     }
+}
+
+/// One precision's arithmetic: the sweep over the grid is written once, over this.
+trait Lane: Copy + Send + Sync + PartialOrd + AddAssign + SubAssign + Into<Real> {
+    const ZERO: Self;
+    const NEG_INFINITY: Self;
+    /// What a bond needs of its stencil slot.
+    type Slot: Copy;
+    /// The force on the lower cell `c` and the stretch of the bond from `c` to its neighbour
+    /// `n` in slot `slot`, from the cells' coordinates (what the precision copies into the grid)
+    /// and the bond's stiffness `k`: `[fx, fy, s]`, `s = −∞` for a broken or ghost bond.
+    fn bond(slot: Self::Slot, xc: Self, yc: Self, xn: Self, yn: Self, k: f32) -> [Self; 3];
+}
+
+/// Coordinates are positions; the slot gives `1/|ξ|`.
+impl Lane for Real {
+    const ZERO: Self = 0.0;
+    const NEG_INFINITY: Self = Real::NEG_INFINITY;
+    type Slot = Real;
+
+    #[inline(always)]
+    fn bond(il: Real, xc: Real, yc: Real, xn: Real, yn: Real, k: f32) -> [Real; 3] {
+        let dx = xn - xc;
+        let dy = yn - yc;
+        let len = (dx * dx + dy * dy).sqrt();
+        let st = len * il - 1.0;
+        let kk = Real::from(k);
+        let f = kk * st / if len > TINY_LENGTH { len } else { TINY_LENGTH };
+        // Broken and ghost bonds (k = 0) have no say in the max stretch.
+        let s = if kk > 0.0 { st } else { Real::NEG_INFINITY };
+        [dx * f, dy * f, s]
+    }
+}
+
+/// Coordinates are displacements from the reference grid; the slot gives `ξ` and `|ξ|`.
+impl Lane for f32 {
+    const ZERO: Self = 0.0;
+    const NEG_INFINITY: Self = f32::NEG_INFINITY;
+    type Slot = ([f32; 2], f32);
+
+    #[inline(always)]
+    fn bond(
+        ([xx, xy], l): Self::Slot,
+        uxc: f32,
+        uyc: f32,
+        uxn: f32,
+        uyn: f32,
+        kk: f32,
+    ) -> [f32; 3] {
+        let dux = uxn - uxc;
+        let duy = uyn - uyc;
+        let dx = xx + dux;
+        let dy = xy + duy;
+        let len = (dx * dx + dy * dy).sqrt();
+        // |η|² − |ξ|², without cancellation.
+        let num = 2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy);
+        let lg = if len > TINY_LENGTH32 {
+            len
+        } else {
+            TINY_LENGTH32
+        };
+        // The one division: s = num/(|ξ|(|η| + |ξ|)), f = k·s/|η| = k·num·r.
+        let rcp = 1.0 / (l * (len + l) * lg);
+        let st = num * rcp * lg;
+        // Ghost and broken bonds (k = 0) carry no force (even where a ghost bond's `rcp`
+        // overflows) and have no say in the max stretch.
+        let f = if kk > 0.0 { kk * num * rcp } else { 0.0 };
+        let s = if kk > 0.0 { st } else { f32::NEG_INFINITY };
+        [dx * f, dy * f, s]
+    }
+}
+
+/// The grid's layout, as both precisions read it.
+struct Shape<'a> {
+    width: usize,
+    rows: usize,
+    pad: usize,
+    block: usize,
+    cells: usize,
+    row_span: &'a [(u32, u32)],
+    row_nodes: &'a [u32],
+    cell_of_node: &'a [u32],
+    k: &'a [f32],
+    slot_offset: &'a [isize],
+}
+
+/// The loop's inputs: the layout, the cells' coordinates and each slot's constants.
+struct Grid<'a, T, S> {
+    shape: &'a Shape<'a>,
+    x: &'a [T],
+    y: &'a [T],
+    slot: S,
+}
+
+/// [`bond_forces_on`] in precision `T`: `coord(node, cell)` is what the grid holds of a node,
+/// `slot(s)` what a bond needs of slot `s`; `scratch` is `[x, y, fx, fy, smax]` over the cells.
+fn sweep<T: Lane, S: Fn(usize) -> T::Slot + Sync>(
+    simd: Simd,
+    shape: &Shape,
+    scratch: [&mut Vec<T>; 5],
+    coord: impl Fn(usize, usize) -> (T, T) + Sync,
+    slot: S,
+    (force, max_stretch): (&mut [Vector], &mut [Real]),
+) -> Real {
+    let [x, y, fx, fy, sm] = scratch;
+    let w = shape.width;
+    // Coordinates in, and the sums of the cells that hold nodes cleared, in one pass by rows.
+    // The other cells' sums are never read (their bonds have k = 0 and add only zeros to them).
+    x.par_chunks_mut(w)
+        .zip(y.par_chunks_mut(w))
+        .zip(fx.par_chunks_mut(w))
+        .zip(fy.par_chunks_mut(w).zip(sm.par_chunks_mut(w)))
+        .enumerate()
+        .for_each(|(r, (((xr, yr), fxr), (fyr, smr)))| {
+            for n in shape.row_nodes[r] as usize..shape.row_nodes[r + 1] as usize {
+                let c = shape.cell_of_node[n] as usize;
+                let q = c - r * w;
+                (xr[q], yr[q]) = coord(n, c);
+            }
+            let (a, b) = (shape.row_span[r].0 as usize, shape.row_span[r].1 as usize);
+            fxr[a..b].fill(T::ZERO);
+            fyr[a..b].fill(T::ZERO);
+            smr[a..b].fill(T::NEG_INFINITY);
+        });
+    let grid = Grid { shape, x, y, slot };
+    two_phase(w, shape.block, [fx, fy, sm], |r0, base, acc| {
+        block_forces(simd, &grid, r0, base, acc);
+    });
+    gather(shape.cell_of_node, [fx, fy, sm], force, max_stretch)
 }
 
 /// Runs `block(first_row, cell_offset, [fx, fy, smax])` on every block of `block_rows` grid rows,
@@ -85,7 +401,7 @@ fn block_rows(r0: usize, block: usize, rows: usize, pad: usize) -> std::ops::Ran
 /// one contiguous loop each, apart from the loop that computed them, so that the compiler sees no
 /// loop-carried dependence (a slot's neighbour may lie in the same row).
 #[inline(always)]
-fn sub_from<T: Copy + std::ops::SubAssign>(dst: &mut [T], src: &[T]) {
+fn sub_from<T: Copy + SubAssign>(dst: &mut [T], src: &[T]) {
     for (d, &s) in dst.iter_mut().zip(src) {
         *d -= s;
     }
@@ -95,84 +411,6 @@ fn max_into<T: Copy + PartialOrd>(dst: &mut [T], src: &[T]) {
     for (d, &s) in dst.iter_mut().zip(src) {
         *d = if s > *d { s } else { *d };
     }
-}
-
-fn simd_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// [`bond_forces`] in `f64`.
-pub fn bond_forces_f64(
-    pos: &[Vector],
-    grid: &mut StencilBonds,
-    force: &mut [Vector],
-    max_stretch: &mut [Real],
-) -> Real {
-    let n = pos.len();
-    assert_eq!(force.len(), n);
-    assert_eq!(max_stretch.len(), n);
-    assert_eq!(grid.cell_of_node.len(), n);
-    let StencilBonds {
-        width,
-        rows,
-        pad,
-        slot_offset,
-        slot_inv_len,
-        k,
-        cell_of_node,
-        row_span,
-        row_nodes,
-        x,
-        y,
-        fx,
-        fy,
-        smax,
-        ..
-    } = grid;
-    let (w, rows, pad) = (*width, *rows, *pad);
-    // Positions in, and the sums of the cells that hold nodes cleared, in one pass by rows. The
-    // other cells' sums are never read (their bonds have k = 0 and add only zeros to them).
-    x.par_chunks_mut(w)
-        .zip(y.par_chunks_mut(w))
-        .zip(fx.par_chunks_mut(w))
-        .zip(fy.par_chunks_mut(w).zip(smax.par_chunks_mut(w)))
-        .enumerate()
-        .for_each(|(r, (((xr, yr), fxr), (fyr, smr)))| {
-            for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
-                let q = cell_of_node[n] as usize - r * w;
-                xr[q] = pos[n].x;
-                yr[q] = pos[n].y;
-            }
-            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
-            fxr[a..b].fill(0.0);
-            fyr[a..b].fill(0.0);
-            smr[a..b].fill(Real::NEG_INFINITY);
-        });
-    let grid = Grid64 {
-        width: w,
-        rows,
-        pad,
-        block: BLOCK_ROWS.max(pad),
-        cells: w * rows,
-        row_span,
-        x,
-        y,
-        k,
-        slot_offset,
-        slot_inv_len,
-    };
-    let wide = simd_available();
-    two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
-        block_forces(&grid, r0, base, acc, wide);
-    });
-    gather(cell_of_node, [fx, fy, smax], force, max_stretch)
 }
 
 /// Copies each node's cell sums back (`force`, `max_stretch`) and returns the largest stretch.
@@ -199,255 +437,93 @@ fn gather<T: Copy + Sync + Into<Real>>(
         .reduce(|| Real::NEG_INFINITY, Real::max)
 }
 
-/// The grid's inputs to the `f64` loop.
-struct Grid64<'a> {
-    width: usize,
-    rows: usize,
-    pad: usize,
-    block: usize,
-    cells: usize,
-    row_span: &'a [(u32, u32)],
-    x: &'a [Real],
-    y: &'a [Real],
-    k: &'a [f32],
-    slot_offset: &'a [isize],
-    slot_inv_len: &'a [Real],
+/// Runs the block's sweep compiled for `simd`, which the caller has checked this CPU runs.
+fn block_forces<T: Lane, S: Fn(usize) -> T::Slot>(
+    simd: Simd,
+    g: &Grid<T, S>,
+    r0: usize,
+    base: usize,
+    acc: [&mut [T]; 3],
+) {
+    match simd {
+        // SAFETY: `bond_forces_on` asserts `simd.available()`, i.e. the CPU reports every
+        // feature the function is compiled for, the one precondition of calling it.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { block_forces_avx512(g, r0, base, acc) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2 => unsafe { block_forces_avx2(g, r0, base, acc) },
+        _ => block_forces_body(g, r0, base, acc),
+    }
 }
 
-fn block_forces(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3], wide: bool) {
-    #[cfg(target_arch = "x86_64")]
-    if wide {
-        // SAFETY: `wide` is true only when the CPU reports AVX2 (`simd_available`), the one
-        // precondition of calling a function compiled for it.
-        unsafe { block_forces_avx2(g, r0, base, acc) };
-        return;
-    }
-    let _ = wide;
+/// The sweep compiled for AVX2: the compiler vectorizes it 8 lanes of `f32` (4 of `f64`) wide.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn block_forces_avx2<T: Lane, S: Fn(usize) -> T::Slot>(
+    g: &Grid<T, S>,
+    r0: usize,
+    base: usize,
+    acc: [&mut [T]; 3],
+) {
     block_forces_body(g, r0, base, acc);
 }
 
-/// The same loop compiled for AVX2 (4 lanes of f64). Without fused multiply-add, which Rust never
-/// introduces on its own, every operation rounds as in the baseline build: the same bits.
+/// The sweep compiled for AVX-512: 16 lanes of `f32` (8 of `f64`) in `zmm` registers, since the
+/// generic x86-64 tuning does not hold LLVM to 256-bit vectors. The feature set also enables FMA,
+/// which changes no bits: Rust never contracts a multiply and an add.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn block_forces_avx2(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3]) {
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+fn block_forces_avx512<T: Lane, S: Fn(usize) -> T::Slot>(
+    g: &Grid<T, S>,
+    r0: usize,
+    base: usize,
+    acc: [&mut [T]; 3],
+) {
     block_forces_body(g, r0, base, acc);
 }
 
 #[inline(always)]
-fn block_forces_body(g: &Grid64, r0: usize, base: usize, acc: [&mut [Real]; 3]) {
+fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
+    g: &Grid<T, S>,
+    r0: usize,
+    base: usize,
+    acc: [&mut [T]; 3],
+) {
     let [fx, fy, sm] = acc;
-    let mut tx = [0.0; SEGMENT];
-    let mut ty = [0.0; SEGMENT];
-    let mut ts = [0.0; SEGMENT];
-    for r in block_rows(r0, g.block, g.rows, g.pad) {
-        let (a, b) = (g.row_span[r].0 as usize, g.row_span[r].1 as usize);
-        let mut lo = r * g.width + a;
-        let end = r * g.width + b;
+    let sh = g.shape;
+    let mut tx = [T::ZERO; SEGMENT];
+    let mut ty = [T::ZERO; SEGMENT];
+    let mut ts = [T::ZERO; SEGMENT];
+    for r in block_rows(r0, sh.block, sh.rows, sh.pad) {
+        let (a, b) = (sh.row_span[r].0 as usize, sh.row_span[r].1 as usize);
+        let mut lo = r * sh.width + a;
+        let end = r * sh.width + b;
         while lo < end {
             let m = (end - lo).min(SEGMENT);
             let (tx, ty, ts) = (&mut tx[..m], &mut ty[..m], &mut ts[..m]);
             let xc = &g.x[lo..lo + m];
             let yc = &g.y[lo..lo + m];
             let own = lo - base;
-            for (s, (&o, &il)) in g.slot_offset.iter().zip(g.slot_inv_len).enumerate() {
+            for (s, &o) in sh.slot_offset.iter().enumerate() {
+                let slot = (g.slot)(s);
                 let j0 = (lo as isize + o) as usize;
                 let xn = &g.x[j0..j0 + m];
                 let yn = &g.y[j0..j0 + m];
-                let ks = &g.k[s * g.cells + lo..s * g.cells + lo + m];
+                let ks = &sh.k[s * sh.cells + lo..s * sh.cells + lo + m];
                 let (fxo, fyo, smo) = (
                     &mut fx[own..own + m],
                     &mut fy[own..own + m],
                     &mut sm[own..own + m],
                 );
                 for q in 0..m {
-                    let dx = xn[q] - xc[q];
-                    let dy = yn[q] - yc[q];
-                    let len = (dx * dx + dy * dy).sqrt();
-                    let st = len * il - 1.0;
-                    let kk = Real::from(ks[q]);
-                    let f = kk * st / if len > TINY_LENGTH { len } else { TINY_LENGTH };
-                    tx[q] = dx * f;
-                    ty[q] = dy * f;
-                    // Broken and ghost bonds (k = 0) have no say in the max stretch.
-                    ts[q] = if kk > 0.0 { st } else { Real::NEG_INFINITY };
-                    fxo[q] += tx[q];
-                    fyo[q] += ty[q];
-                    smo[q] = if ts[q] > smo[q] { ts[q] } else { smo[q] };
-                }
-                let nb = j0 - base;
-                sub_from(&mut fx[nb..nb + m], tx);
-                sub_from(&mut fy[nb..nb + m], ty);
-                max_into(&mut sm[nb..nb + m], ts);
-            }
-            lo += m;
-        }
-    }
-}
-
-/// [`bond_forces`] in `f32`: displacements relative to the reference grid, the stretch from the
-/// displacement difference (`|η|² − |ξ|² = 2ξ·Δu + Δu²` has no cancellation), one division per
-/// bond, `f32` sums, 8 lanes with AVX2. Deterministic like the `f64` loop; within `f32` rounding
-/// of it (the tests bound the difference).
-pub fn bond_forces_f32(
-    pos: &[Vector],
-    grid: &mut StencilBonds,
-    force: &mut [Vector],
-    max_stretch: &mut [Real],
-) -> Real {
-    let n = pos.len();
-    assert_eq!(force.len(), n);
-    assert_eq!(max_stretch.len(), n);
-    assert_eq!(grid.cell_of_node.len(), n);
-    let StencilBonds {
-        width,
-        rows,
-        pad,
-        slot_offset,
-        slot_xi,
-        slot_len,
-        k,
-        cell_of_node,
-        row_span,
-        row_nodes,
-        x0,
-        y0,
-        scratch32,
-        ..
-    } = grid;
-    let (w, rows, pad) = (*width, *rows, *pad);
-    let [ux, uy, fx, fy, smax] = scratch32;
-    // As in the f64 loop: displacements in and node cells' sums cleared, in one pass by rows.
-    ux.par_chunks_mut(w)
-        .zip(uy.par_chunks_mut(w))
-        .zip(fx.par_chunks_mut(w))
-        .zip(fy.par_chunks_mut(w).zip(smax.par_chunks_mut(w)))
-        .enumerate()
-        .for_each(|(r, (((uxr, uyr), fxr), (fyr, smr)))| {
-            for n in row_nodes[r] as usize..row_nodes[r + 1] as usize {
-                let c = cell_of_node[n] as usize;
-                let q = c - r * w;
-                uxr[q] = (pos[n].x - x0[c]) as f32;
-                uyr[q] = (pos[n].y - y0[c]) as f32;
-            }
-            let (a, b) = (row_span[r].0 as usize, row_span[r].1 as usize);
-            fxr[a..b].fill(0.0);
-            fyr[a..b].fill(0.0);
-            smr[a..b].fill(f32::NEG_INFINITY);
-        });
-    let grid = Grid32 {
-        width: w,
-        rows,
-        pad,
-        block: BLOCK_ROWS.max(pad),
-        cells: w * rows,
-        row_span,
-        ux,
-        uy,
-        k,
-        slot_offset,
-        slot_xi,
-        slot_len,
-    };
-    let wide = simd_available();
-    two_phase(w, grid.block, [fx, fy, smax], |r0, base, acc| {
-        block_forces32(&grid, r0, base, acc, wide);
-    });
-    gather(cell_of_node, [fx, fy, smax], force, max_stretch)
-}
-
-/// The grid's inputs to the `f32` loop.
-struct Grid32<'a> {
-    width: usize,
-    rows: usize,
-    pad: usize,
-    block: usize,
-    cells: usize,
-    row_span: &'a [(u32, u32)],
-    ux: &'a [f32],
-    uy: &'a [f32],
-    k: &'a [f32],
-    slot_offset: &'a [isize],
-    slot_xi: &'a [[f32; 2]],
-    slot_len: &'a [f32],
-}
-
-fn block_forces32(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3], wide: bool) {
-    #[cfg(target_arch = "x86_64")]
-    if wide {
-        // SAFETY: `wide` is true only when the CPU reports AVX2 (`simd_available`), the one
-        // precondition of calling a function compiled for it.
-        unsafe { block_forces32_avx2(g, r0, base, acc) };
-        return;
-    }
-    let _ = wide;
-    block_forces32_body(g, r0, base, acc);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn block_forces32_avx2(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3]) {
-    block_forces32_body(g, r0, base, acc);
-}
-
-#[inline(always)]
-fn block_forces32_body(g: &Grid32, r0: usize, base: usize, acc: [&mut [f32]; 3]) {
-    let [fx, fy, sm] = acc;
-    let mut tx = [0.0f32; SEGMENT];
-    let mut ty = [0.0f32; SEGMENT];
-    let mut ts = [0.0f32; SEGMENT];
-    for r in block_rows(r0, g.block, g.rows, g.pad) {
-        let (a, b) = (g.row_span[r].0 as usize, g.row_span[r].1 as usize);
-        let mut lo = r * g.width + a;
-        let end = r * g.width + b;
-        while lo < end {
-            let m = (end - lo).min(SEGMENT);
-            let (tx, ty, ts) = (&mut tx[..m], &mut ty[..m], &mut ts[..m]);
-            let uxc = &g.ux[lo..lo + m];
-            let uyc = &g.uy[lo..lo + m];
-            let own = lo - base;
-            for (s, ((&o, &[xx, xy]), &l)) in g
-                .slot_offset
-                .iter()
-                .zip(g.slot_xi)
-                .zip(g.slot_len)
-                .enumerate()
-            {
-                let j0 = (lo as isize + o) as usize;
-                let uxn = &g.ux[j0..j0 + m];
-                let uyn = &g.uy[j0..j0 + m];
-                let ks = &g.k[s * g.cells + lo..s * g.cells + lo + m];
-                let (fxo, fyo, smo) = (
-                    &mut fx[own..own + m],
-                    &mut fy[own..own + m],
-                    &mut sm[own..own + m],
-                );
-                for q in 0..m {
-                    let dux = uxn[q] - uxc[q];
-                    let duy = uyn[q] - uyc[q];
-                    let dx = xx + dux;
-                    let dy = xy + duy;
-                    let len = (dx * dx + dy * dy).sqrt();
-                    // |η|² − |ξ|², without cancellation.
-                    let num = 2.0 * (xx * dux + xy * duy) + (dux * dux + duy * duy);
-                    let lg = if len > TINY_LENGTH32 {
-                        len
-                    } else {
-                        TINY_LENGTH32
-                    };
-                    // The one division: s = num/(|ξ|(|η| + |ξ|)), f = k·s/|η| = k·num·r.
-                    let rcp = 1.0 / (l * (len + l) * lg);
-                    let kk = ks[q];
-                    let st = num * rcp * lg;
-                    // Ghost and broken bonds (k = 0) carry no force (even where a ghost bond's
-                    // `rcp` overflows) and have no say in the max stretch.
-                    let f = if kk > 0.0 { kk * num * rcp } else { 0.0 };
-                    tx[q] = dx * f;
-                    ty[q] = dy * f;
-                    ts[q] = if kk > 0.0 { st } else { f32::NEG_INFINITY };
-                    fxo[q] += tx[q];
-                    fyo[q] += ty[q];
-                    smo[q] = if ts[q] > smo[q] { ts[q] } else { smo[q] };
+                    let [bx, by, bs] = T::bond(slot, xc[q], yc[q], xn[q], yn[q], ks[q]);
+                    tx[q] = bx;
+                    ty[q] = by;
+                    ts[q] = bs;
+                    fxo[q] += bx;
+                    fyo[q] += by;
+                    smo[q] = if bs > smo[q] { bs } else { smo[q] };
                 }
                 let nb = j0 - base;
                 sub_from(&mut fx[nb..nb + m], tx);
@@ -522,8 +598,10 @@ mod tests {
         kernel_matches_csr(LatticeKind::Triangular);
     }
 
-    fn kernel_matches_csr(kind: LatticeKind) {
-        let lattice = disk_lattice(kind, 24, 0.1);
+    /// A disk of `across` nodes per diameter, distorted, with some bonds weakened and some
+    /// broken.
+    fn distorted(kind: LatticeKind, across: u32) -> (Vec<Vector>, Bonds) {
+        let lattice = disk_lattice(kind, across, 0.1);
         let mut bonds = build_bonds(&lattice, &stencil(kind, 3.015), 1.5);
         // Distort the body and break and weaken some bonds.
         let pos: Vec<Vector> = lattice
@@ -562,6 +640,11 @@ mod tests {
             bonds.break_half(j, c);
         }
         assert!(bonds.stiffness_is_symmetric());
+        (pos, bonds)
+    }
+
+    fn kernel_matches_csr(kind: LatticeKind) {
+        let (pos, mut bonds) = distorted(kind, 24);
         let n = pos.len();
         let (mut f1, mut s1) = (vec![Vector::ZERO; n], vec![0.0; n]);
         let (mut f2, mut s2) = (vec![Vector::ZERO; n], vec![0.0; n]);
@@ -618,6 +701,70 @@ mod tests {
                 assert_eq!(s1[i], s3[i]);
             }
         }
+    }
+
+    #[test]
+    fn every_simd_path_gives_the_same_bits() {
+        let paths: Vec<Simd> = Simd::ALL.into_iter().filter(|s| s.available()).collect();
+        // Rows longer than a segment and than the widest unrolled vector loop (64 lanes), and
+        // rows shorter than both, so that every path runs its vector loop and its remainder.
+        for (kind, across) in [
+            (LatticeKind::Square, 24),
+            (LatticeKind::Square, 300),
+            (LatticeKind::Triangular, 300),
+        ] {
+            let (pos, mut bonds) = distorted(kind, across);
+            let n = pos.len();
+            for precision in [Precision::F32, Precision::F64] {
+                bonds.grid.precision = precision;
+                let run = |simd: Simd, grid: &mut StencilBonds| {
+                    let (mut f, mut s) = (vec![Vector::ZERO; n], vec![0.0; n]);
+                    let top = bond_forces_on(simd, &pos, grid, &mut f, &mut s);
+                    let bits: Vec<[u64; 3]> = f
+                        .iter()
+                        .zip(&s)
+                        .map(|(f, s)| [f.x.to_bits(), f.y.to_bits(), s.to_bits()])
+                        .collect();
+                    (bits, top.to_bits())
+                };
+                let portable = run(Simd::Portable, &mut bonds.grid);
+                assert!(portable.0.iter().any(|b| f64::from_bits(b[0]) != 0.0));
+                for &simd in &paths {
+                    assert!(
+                        run(simd, &mut bonds.grid) == portable,
+                        "{kind:?} {across} {precision:?}: {} differs from portable",
+                        simd.name()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn simd_requests_are_honoured_or_said_to_be_not() {
+        let widest = Simd::widest();
+        assert!(widest.available() && Simd::Portable.available());
+        assert_eq!(Simd::choose(None), (widest, None));
+        assert_eq!(Simd::choose(Some("")), (widest, None));
+        assert_eq!(Simd::choose(Some("portable")), (Simd::Portable, None));
+        assert_eq!(Simd::choose(Some(" AVX2 ")).0, Simd::Avx2.min(widest));
+        for simd in Simd::ALL {
+            let (chosen, warning) = Simd::choose(Some(simd.name()));
+            assert_eq!(Simd::from_name(simd.name()), Some(simd));
+            if simd.available() {
+                assert_eq!((chosen, warning), (simd, None));
+            } else {
+                assert_eq!(chosen, widest);
+                assert!(warning.unwrap().contains("lacks"));
+            }
+        }
+        let (chosen, warning) = Simd::choose(Some("sse9"));
+        assert_eq!(chosen, widest);
+        assert!(
+            warning
+                .unwrap()
+                .contains("\"sse9\" is not one of portable, avx2, avx512")
+        );
     }
 
     #[test]
