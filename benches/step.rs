@@ -1,6 +1,6 @@
 //! The benchmark suite, on 1 thread and on all threads: the force kernels and one whole step of
-//! the reference problem (the default scene: a disk of 256 nodes per diameter, 51 433 nodes,
-//! 712 520 bonds) with the memory per bond; one whole test at 128 and at 256 nodes per diameter;
+//! the reference problem (the default scene: a disk of 256 nodes per diameter, 51 475 nodes,
+//! 915 807 bonds on the triangular lattice with partial areas) with the memory per bond; one whole test at 128 and at 256 nodes per diameter;
 //! a small study (tests in parallel against threads in each test). Throughput is in bond updates
 //! per second (each bond counted once per step), or tests per second for the study. The force
 //! loop is measured on the default path and on each instruction set the CPU runs; the rest run on
