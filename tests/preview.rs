@@ -1,6 +1,6 @@
 //! `perigrain preview`: a study's damage field (16-bit grey + alpha, blank in a viewer) becomes an
 //! 8-bit RGB picture whose damage and fragment panels are coloured exactly where the particle's
-//! nodes are; the pictures `perigrain run` writes keep their field pixel for pixel, the loading
+//! nodes are, between the Brazilian plates where they stood at the peak; the pictures `perigrain run` writes keep their field pixel for pixel, the loading
 //! plates drawn above and below it, the legend beside and below.
 
 mod common;
@@ -8,10 +8,13 @@ mod common;
 use std::process::{Command, Output};
 
 use image::{Rgb, RgbImage};
+use perigrain::components::Lattice;
 use perigrain::output::{self, FILE_ACROSS, PLATE_BAND, PlateBand, Raster, SIDE_GAP, TITLE_BAND};
+use perigrain::sim::Sim;
 use perigrain::study::TestKey;
 use perigrain::study::damage::DamageField;
 use perigrain::study::runner::{damage_path, read_folder_study};
+use perigrain::study::table;
 
 const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 
@@ -32,8 +35,9 @@ fn ok(out: &Output) {
     );
 }
 
-/// Every pixel of the `raster`-sized box at `(x0, y0)` of `img` is coloured (not white) exactly
-/// where the raster shows a node; returns the coloured pixels.
+/// Every pixel of the `raster`-sized box at `(x0, y0)` of `img` is coloured (neither white nor
+/// the plates' grey, which neither colour map holds) exactly where the raster shows a node;
+/// returns the coloured pixels.
 fn coloured_where_the_nodes_are(img: &RgbImage, raster: &Raster, (x0, y0): (u32, u32)) -> usize {
     let mut coloured = 0;
     for y in 0..raster.height {
@@ -41,7 +45,7 @@ fn coloured_where_the_nodes_are(img: &RgbImage, raster: &Raster, (x0, y0): (u32,
             let p = *img.get_pixel(x0 + x, y0 + y);
             let node = raster.node(x, y).is_some();
             assert_eq!(
-                p != WHITE,
+                p != WHITE && p != output::PLATE_GREY,
                 node,
                 "pixel ({x}, {y}) of the box at ({x0}, {y0})"
             );
@@ -93,30 +97,56 @@ fn a_study_field_previews_as_rgb_with_the_particle_where_its_nodes_are() {
     let img = decoded.into_rgb8();
     let plan = read_folder_study(&study).unwrap().plan().unwrap();
     let scene = plan.scene(key);
-    let field = DamageField::read_png(&field_png, scene.body.lattice()).unwrap();
+    let mut field = DamageField::read_png(&field_png, scene.body.lattice()).unwrap();
+    let sim = Sim::from_scene(&scene).unwrap();
+    // The PNG numbers its cells from its corner; the plates stand against the body's own grid.
+    let body = sim.world.get::<Lattice>(sim.body_entity()).unwrap();
+    assert_eq!(body.cell.len(), field.lattice.cell.len());
+    field.lattice = body.clone();
     let raster = Raster::new(&field.lattice, FILE_ACROSS, 2);
-    let left = output::damage_figure(&field.lattice, &field.damage(), None, &[]).width();
+    // The Brazilian plates where they stood at the test's peak force: where the test's scene
+    // spawns them, each moved in by half the closing its row records at the peak.
+    let rows = table::read_rows(&study.join(table::TESTS_CSV))
+        .unwrap()
+        .rows;
+    let row = rows.iter().find(|r| r.key() == key).unwrap();
+    assert!(row.peak_displacement > 0.0);
+    let mut plates = sim.plates();
+    assert_eq!(plates.len(), 2);
+    for p in &mut plates {
+        p.point += p.normal * 0.5 * row.peak_displacement;
+    }
+    let left = output::damage_figure(&field.lattice, &field.damage(), None, &plates).width();
+    let (x0, y0) = output::field_at(&raster, &plates);
+    assert!(y0 > 0, "no plate band above the field");
+    // Plate grey right above the disk's top pole and right below its bottom one, in both panels.
+    let mid = x0 + raster.width / 2;
+    for x in [mid, left + SIDE_GAP + mid] {
+        assert_eq!(*img.get_pixel(x, TITLE_BAND + y0 - 1), output::PLATE_GREY);
+        assert_eq!(
+            *img.get_pixel(x, TITLE_BAND + y0 + raster.height),
+            output::PLATE_GREY
+        );
+    }
     let nodes = field.broken.len();
     // The damage panel, then the fragments panel (where the flood fill finds only fragments and
     // crack nodes, every node is coloured, black included).
-    let a = coloured_where_the_nodes_are(&img, &raster, (0, TITLE_BAND));
-    let b = coloured_where_the_nodes_are(&img, &raster, (left + SIDE_GAP, TITLE_BAND));
+    let a = coloured_where_the_nodes_are(&img, &raster, (x0, TITLE_BAND + y0));
+    let b = coloured_where_the_nodes_are(&img, &raster, (left + SIDE_GAP + x0, TITLE_BAND + y0));
     assert_eq!(a, b);
     assert!(a >= nodes, "{a} coloured pixels for {nodes} nodes");
     // The damage panel is in the colour map's colours: some node is broken, so the picture is
     // not all intact-black.
     assert!(field.broken.iter().any(|&b| b > 0));
     let intact = output::damage_colour(0.0);
-    assert!(
-        (0..raster.height).any(|y| (0..raster.width).any(|x| {
-            raster.node(x, y).is_some() && *img.get_pixel(x, y + TITLE_BAND) != intact
-        }))
-    );
+    assert!((0..raster.height).any(|y| (0..raster.width).any(|x| {
+        raster.node(x, y).is_some() && *img.get_pixel(x0 + x, y + y0 + TITLE_BAND) != intact
+    })));
     // The colour bar: the map's top colour (damage 1) to the right of the field.
     let top = output::damage_colour(1.0);
     assert!(
-        (raster.width..left)
-            .any(|x| (TITLE_BAND..TITLE_BAND + 60).any(|y| *img.get_pixel(x, y) == top)),
+        (x0 + raster.width..left)
+            .any(|x| (TITLE_BAND..TITLE_BAND + y0 + 60).any(|y| *img.get_pixel(x, y) == top)),
         "no colour bar"
     );
 

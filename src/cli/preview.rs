@@ -2,18 +2,21 @@
 //! `--reference R`): a study's damage field (a 16-bit grey + alpha PNG that an image viewer
 //! shows blank, `src/study/damage.rs`) as an 8-bit RGB picture to look at: the damage in the
 //! colours of a run's `damage.png` with its colour bar, the fragments beside it, and a scale bar
-//! with the particle's diameter (from the study's scene).
+//! with the particle's diameter (from the study's scene), and a Brazilian test's plates where
+//! they stood at its peak force.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
 use crate::analysis::flood_fill;
-use crate::components::LatticeKind;
+use crate::components::{Lattice, LatticeKind, Plate};
 use crate::output::{self, Scale};
 use crate::scene::{Body, Scene};
+use crate::sim::Sim;
 use crate::study::damage::DamageField;
 use crate::study::runner::{DAMAGE_DIR, damage_path, read_folder_study};
+use crate::study::table::{self, REFERENCES_CSV, TESTS_CSV};
 use crate::study::{Plan, TestKey};
 
 /// The lattice of a field outside its study folder.
@@ -64,6 +67,46 @@ impl Owner {
     fn scene(&self) -> Scene {
         self.plan.scene(self.key)
     }
+}
+
+/// The plates of a study's Brazilian test where they stood at its peak force, and the body's
+/// lattice they are placed against. The test's scene is spawned (its plates touching the disk,
+/// as the run starts) and each plate moved along its normal by half the closing at the peak
+/// (`peak_displacement` of the test's row: the plates close symmetrically). A study keeps the
+/// damage at the end of the test but not the plates' final positions; at the peak they stand a
+/// few micrometres short of where they end, about a pixel. The PNG numbers its cells from its
+/// corner, so its lattice is the body's translated by whole cells: the body's own (same cells
+/// in the same order, its spacing and rotation) replaces it. `None` for another loading, a test
+/// without a row, or a field that is not this body's.
+fn plates_at_peak(owner: &Owner, scene: &Scene, field: &Lattice) -> Option<(Vec<Plate>, Lattice)> {
+    if scene.loading.spec().kind() != "brazilian" {
+        return None;
+    }
+    let file = match owner.key {
+        TestKey::Reference(_) => REFERENCES_CSV,
+        TestKey::Sample { .. } => TESTS_CSV,
+    };
+    let rows = table::read_rows(&owner.dir.join(file)).ok()?.rows;
+    let row = rows.iter().find(|r| r.key() == owner.key && r.ok())?;
+    let sim = Sim::from_scene(scene).ok()?;
+    let body = sim.world.get::<Lattice>(sim.body_entity())?;
+    let same = body.cell.len() == field.cell.len()
+        && body.cell.iter().zip(&field.cell).all(|(b, f)| {
+            b[0] - body.min[0] == f[0] - field.min[0] && b[1] - body.min[1] == f[1] - field.min[1]
+        });
+    if !same {
+        return None;
+    }
+    let half = 0.5 * row.peak_displacement;
+    let plates = sim
+        .plates()
+        .into_iter()
+        .map(|mut p| {
+            p.point += p.normal * half;
+            p
+        })
+        .collect();
+    Some((plates, body.clone()))
 }
 
 /// The test a damage field's file name names (`p001_s00002.png`, `ref00.png`).
@@ -189,8 +232,19 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
     });
     let damage = field.damage();
     let fragments = flood_fill(&field.lattice, &damage, threshold).at_least(min_nodes);
-    // A study keeps no plate positions, so the preview draws no plates.
-    let left = output::damage_figure(&field.lattice, &damage, scale, &[]);
+    let theta = scene.as_ref().map_or(0.0, |s| s.body.grid_rotation());
+    let plates = match (&owner, &scene) {
+        (Some(o), Some(s)) => plates_at_peak(o, s, &field.lattice),
+        _ => None,
+    };
+    let plates = match plates {
+        Some((plates, lattice)) => {
+            field.lattice = lattice;
+            plates
+        }
+        None => Vec::new(),
+    };
+    let left = output::damage_figure(&field.lattice, &damage, scale, &plates);
     let right = output::fragments_figure(
         &field.lattice,
         &fragments,
@@ -199,11 +253,10 @@ pub fn preview(args: &PreviewArgs) -> anyhow::Result<i32> {
             diameter: None,
             ..s
         }),
-        &[],
+        &plates,
     );
     let broken: u64 = field.broken.iter().map(|&b| u64::from(b)).sum::<u64>() / 2;
     // The pictures are in the grid's frame: a turned grid shows its loaded diameter turned.
-    let theta = scene.as_ref().map_or(0.0, |s| s.body.grid_rotation());
     let turned = if theta == 0.0 {
         String::new()
     } else {
