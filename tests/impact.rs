@@ -183,3 +183,33 @@ fn a_grazing_angle_is_refused_naming_the_field() {
         other => panic!("expected a refusal, got {other:?}"),
     }
 }
+
+#[test]
+fn a_disk_meeting_the_wall_with_its_circle_starts_without_overlap() {
+    // The shipped impact scene's disk (triangular lattice, `contact.surface: Circle`, so the
+    // edge nodes reach out to the circle), defect-free, at 1 m/s and 48 nodes per diameter: an
+    // elastic rebound off a wall much softer than the waves. When the wall stood half a spacing
+    // below the lowest node (until 2026-12-17), the edge nodes of the bottom chord started
+    // inside it and their springs threw the disk off: every bond broke, it flew back at 17
+    // times its speed and the balance was out by 500 K0.
+    let mut s = shipped_scene("impact.ron");
+    s.defects = perigrain::scene::Defects::None;
+    if let perigrain::scene::Body::Disk {
+        nodes_per_diameter, ..
+    } = &mut s.body
+    {
+        *nodes_per_diameter = 48;
+    }
+    let Loading::Impact(ImpactSpec { speed, .. }) = &mut s.loading else {
+        panic!("an impact scene");
+    };
+    *speed = 1.0;
+    let (sim, f) = run(&s);
+    let r = sim.results();
+    assert_eq!((r.fragments.count(), r.broken_bonds), (1, 0), "{f:?}");
+    assert!(figure(&f, "restitution") > 0.99, "{f:?}");
+    // The elastic penalty gives back what it took: no work, no energy made.
+    let k0 = figure(&f, "impact_energy");
+    assert!(figure(&f, "contact_normal_work").abs() < 1e-3 * k0, "{f:?}");
+    assert!(figure(&f, "energy_balance_error").abs() < 1e-4, "{f:?}");
+}

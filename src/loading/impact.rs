@@ -40,7 +40,7 @@ use crate::systems::contact::{apply_plate_contact, contact_energy};
 /// A particle thrown at a fixed rigid wall. Every node starts with the velocity of one rigid
 /// motion: the centre of mass moves at `speed` towards the wall, at `angle` from the wall's
 /// normal, and the body spins at `spin`. The wall is a plate below the particle touching its
-/// lowest node row with zero overlap, so contact begins at once, with the scene's contact law
+/// contact surface with zero overlap, so contact begins at once, with the scene's contact law
 /// (penalty, Coulomb friction, viscosity). The measured force is the wall's normal force. The
 /// test ends when the fragments have separated: once the wall has been touched and then, over a
 /// window of `settle_transits` wave transit times `D/c`, no node has touched it and fewer than
@@ -127,7 +127,7 @@ impl LoadingSpec for ImpactSpec {
             at.body,
             (self.speed, self.angle, self.spin),
             (self.settle_transits * f.transit_time / f.dt).ceil() as u64,
-            f.spacing,
+            at.bounds.0,
         );
     }
 
@@ -233,14 +233,19 @@ pub fn centre_of_mass(nodes: &Nodes) -> (Vector, Vector) {
     (x / m, v / m)
 }
 
-/// Sets the body's initial motion and spawns the wall below it, touching its lowest node row with
-/// zero overlap (contact radius `dx/2`). `angle` in degrees from the wall's normal.
+/// Sets the body's initial motion and spawns the wall below it, its surface at height `wall`:
+/// the lowest point of the body's contact surface ([`SpawnAt::bounds`]), so contact begins with
+/// zero overlap. (Until 2026-12-17 the wall stood half a spacing below the lowest node, which on
+/// a disk meeting the plates with its circle, `contact.surface: Circle`, left the edge nodes of
+/// the bottom chord overlapping the wall by up to a spacing: their springs pushed the particle
+/// off with about 4 J/m, 40 times a 1 m/s impact's energy.) `angle` in degrees from the wall's
+/// normal.
 pub fn spawn_impact(
     world: &mut World,
     body: Entity,
     (speed, angle, spin): (Real, Real, Real),
     settle_steps: u64,
-    spacing: Real,
+    wall: Real,
 ) {
     let bond_count = world.get::<Bonds>(body).map_or(0, Bonds::bond_count);
     let mut nodes = world.get_mut::<Nodes>(body).expect("the body has nodes");
@@ -251,14 +256,10 @@ pub fn spawn_impact(
     for (u, x) in vel.iter_mut().zip(pos.iter()) {
         *u = rigid_velocity(*x, centre, v, spin);
     }
-    let ymin = pos.iter().map(|p| p.y).fold(Real::INFINITY, Real::min);
     let initial_kinetic = kinetic_energy(&nodes);
     let ledger = EnergyLedger::new(body, &nodes.pos);
     world.spawn((
-        Plate::new(
-            Vector::new(0.0, ymin - 0.5 * spacing),
-            Vector::new(0.0, 1.0),
-        ),
+        Plate::new(Vector::new(0.0, wall), Vector::new(0.0, 1.0)),
         PlateForce::default(),
         ImpactWall {
             body,
