@@ -12,7 +12,7 @@
 //! | 6 [`fracture::fracture_energy`] | energy to break the bonds across a cut vs `G` |
 //! | 7 [`strength::quasi_static`] | peak force vs plate speed and damping |
 //! | 8 [`strength::resolution`] | strength at 64, 128 and 256 nodes per diameter |
-//! | 9 [`strength::grid_orientation`] | peak force and crack path with the grid rotated by 30° |
+//! | 9 [`strength::grid_orientation`] | peak force and crack path with the grid turned by 15°, 30° and 45°, against the scatter of a 1° turn |
 //! | 10 [`friction::friction`] | a block sticks under a push below `μN` and slides at `μN` above it |
 //!
 //! Each case returns a [`CaseReport`]: its [`Check`]s (measured, expected, tolerance, verdict),
