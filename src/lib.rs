@@ -18,6 +18,7 @@ pub mod cli;
 pub mod components;
 pub mod dim3;
 pub mod discretize;
+pub mod fit;
 pub mod loading;
 pub mod math;
 pub mod output;

@@ -68,21 +68,14 @@ fn elastic_curve(scene: &Scene) -> Vec<(f64, f64)> {
 
 /// Least-squares slope and the largest deviation from the fitted line relative to the largest force.
 fn fit(points: &[(f64, f64)]) -> (f64, f64) {
-    let n = points.len() as f64;
-    let (mx, my) = (
-        points.iter().map(|p| p.0).sum::<f64>() / n,
-        points.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let slope = sxy / sxx;
+    let line = perigrain::fit::line_fit(points.iter().copied()).expect("points that spread");
     let fmax = points.iter().map(|p| p.1).fold(0.0, f64::max);
     let dev = points
         .iter()
-        .map(|p| (p.1 - (my + slope * (p.0 - mx))).abs())
+        .map(|p| (p.1 - (line.intercept + line.slope * p.0)).abs())
         .fold(0.0, f64::max)
         / fmax;
-    (slope, dev)
+    (line.slope, dev)
 }
 
 #[test]

@@ -159,38 +159,30 @@ pub struct LinearFit {
     pub n: usize,
 }
 
-/// Least squares of `y` on `x`; `None` with fewer than two points or no spread in `x`.
+/// Least squares of `y` on `x` ([`crate::fit::line_fit`]) with the slope's Student-t interval;
+/// `None` with fewer than two points or no spread in `x`.
 pub fn linear_fit(x: &[f64], y: &[f64]) -> Option<LinearFit> {
-    let n = x.len();
-    if n < 2 || y.len() != n {
+    if y.len() != x.len() {
         return None;
     }
-    let (mx, my) = (mean(x), mean(y));
-    let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let syy: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
-    if sxx.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-        return None;
-    }
-    let slope = sxy / sxx;
-    let intercept = my - slope * mx;
-    let sse: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - intercept - slope * a).powi(2))
-        .sum();
+    let line = crate::fit::line_fit(x.iter().copied().zip(y.iter().copied()))?;
+    let (slope, n) = (line.slope, line.n);
     let (slope_se, half) = if n > 2 {
-        let se = (sse / (n - 2) as f64 / sxx).sqrt();
+        let se = (line.sse / (n - 2) as f64 / line.sxx).sqrt();
         (se, t_quantile(0.975, (n - 2) as f64) * se)
     } else {
         (f64::NAN, f64::NAN)
     };
     Some(LinearFit {
         slope,
-        intercept,
+        intercept: line.intercept,
         slope_se,
         slope_ci95: [slope - half, slope + half],
-        r2: if syy > 0.0 { 1.0 - sse / syy } else { 1.0 },
+        r2: if line.syy > 0.0 {
+            1.0 - line.sse / line.syy
+        } else {
+            1.0
+        },
         n,
     })
 }

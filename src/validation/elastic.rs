@@ -9,13 +9,13 @@
 //! over the section height gives the apparent modulus, which includes the softer surface layers.
 
 use crate::analysis::virial_stress;
+use crate::fit::line_fit;
 use crate::math::Real;
 use crate::resources::FailureStats;
 use crate::scene::{Body, Derived, Loading, Micromodulus, Scene};
 use crate::scene::{BrazilianSpec, TensionSpec};
 use crate::sim::Sim;
 
-use super::measure::line_fit;
 use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// What one tension run gives.
@@ -84,8 +84,8 @@ pub fn run_tension(scene: &Scene) -> TensionMeasure {
             n += 1.0;
         }
     }
-    let (_, exx) = line_fit(&ux);
-    let (_, eyy) = line_fit(&uy);
+    let slope = |p: &[(Real, Real)]| line_fit(p.iter().copied()).map_or(Real::NAN, |l| l.slope);
+    let (exx, eyy) = (slope(&ux), slope(&uy));
     let (sxx, syy) = (sxx / n, syy / n);
     let e = scene.material.youngs_modulus;
     let profile = row_sum

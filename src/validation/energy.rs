@@ -4,12 +4,13 @@
 //! the stability limit the explicit step is unstable and the energy explodes, and the scene check
 //! refuses such a fixed `dt` before anything runs.
 
+use crate::fit::line_fit;
 use crate::math::Real;
 use crate::resources::{Clock, EndReason};
 use crate::scene::{Body, Scene, SceneError, TimeStepSpec};
 use crate::sim::Sim;
 
-use super::measure::{kinetic_energy, line_fit, strain_energy};
+use super::measure::{kinetic_energy, strain_energy};
 use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// Energy growth that counts as a blow-up: at the default step the energy stays within 1e-3 of
@@ -71,7 +72,7 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         drift.push((sim.clock().step as Real, rel));
     }
     let steps = sim.clock().step;
-    let (_, slope) = line_fit(&drift);
+    let slope = line_fit(drift.iter().copied()).map_or(Real::NAN, |l| l.slope);
     r.check(Check::new(
         format!(
             "max |ΔE|/E0 over {STEPS} steps, dt = {:.2} dt_crit",

@@ -5,17 +5,6 @@ use crate::components::{Measured, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::sim::Sim;
 
-/// Least-squares line `y = a + b·x` through `points`; returns `(a, b)`.
-pub fn line_fit(points: &[(Real, Real)]) -> (Real, Real) {
-    let n = points.len() as Real;
-    let mx = points.iter().map(|p| p.0).sum::<Real>() / n;
-    let my = points.iter().map(|p| p.1).sum::<Real>() / n;
-    let sxy: Real = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: Real = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let b = sxy / sxx;
-    (my - b * mx, b)
-}
-
 /// Normal forces on the measured (top) plate and on the others (N per unit thickness), from the
 /// last step.
 pub fn plate_forces(sim: &Sim) -> (Real, Real) {

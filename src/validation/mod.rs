@@ -35,7 +35,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub use crate::plot::{Chart, Series, Style};
-pub use measure::{kinetic_energy, line_fit, strain_energy};
+pub use measure::{kinetic_energy, strain_energy};
 
 use crate::scene::Scene;
 

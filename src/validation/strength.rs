@@ -9,12 +9,12 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use crate::components::Lattice;
+use crate::fit::line_fit;
 use crate::math::Real;
 use crate::resources::Recorder;
 use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
-use super::measure::line_fit;
 use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// A straight line fitted through the crack nodes of the central part of a disk.
@@ -82,10 +82,10 @@ pub fn crack_line(
     if pts.len() < 3 {
         return None;
     }
-    let (a, b) = line_fit(&pts);
+    let line = line_fit(pts.iter().copied())?;
     Some(CrackLine {
-        angle_degrees: b.atan().to_degrees(),
-        offset_over_radius: a / radius,
+        angle_degrees: line.slope.atan().to_degrees(),
+        offset_over_radius: line.intercept / radius,
         nodes: pts.len(),
     })
 }

@@ -8,12 +8,12 @@
 //! `wave_strip.ron` leaves the sides free and the pulse long against the strip's height: a bar
 //! wave, `sqrt(E/ρ)`.
 
+use crate::fit::line_fit;
 use crate::math::Real;
 use crate::scene::PulseSpec;
 use crate::scene::{Body, Derived, Loading, Scene};
 use crate::sim::Sim;
 
-use super::measure::line_fit;
 use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, scenes};
 
 /// A measured pulse track.
@@ -119,11 +119,7 @@ pub fn track_pulse(s: &Scene) -> Track {
             samples.push((t, x));
         }
     }
-    let (_, speed) = if samples.len() >= 2 {
-        line_fit(&samples)
-    } else {
-        (0.0, Real::NAN)
-    };
+    let speed = line_fit(samples.iter().copied()).map_or(Real::NAN, |l| l.slope);
     Track { samples, speed }
 }
 
