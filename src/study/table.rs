@@ -408,7 +408,8 @@ pub fn write_rows(path: &Path, rows: &[TestRow]) -> Result<(), StudyError> {
     write_atomic(path, text.as_bytes())
 }
 
-/// Writes `bytes` to `path` via a temporary file in the same folder, fsync'd, then renamed over.
+/// Writes `bytes` to `path` atomically and synced ([`crate::atomic_file`], `Durability::Synced`):
+/// a resumed study reads its tables back.
 ///
 /// # Errors
 /// I/O errors.
