@@ -8,7 +8,10 @@
 //! the worst figures over horizons from 2.5 to 5 spacings.
 
 use perigrain::components::LatticeKind;
-use perigrain::dim3::{CubicLattice, FamilyMeasures, VolumeWeights, cubic_family, measure_family};
+use perigrain::dim3::{
+    CubicLattice, FamilyMeasures, VolumeWeights, cubic_family, cubic_members, measure_family,
+    planar_members,
+};
 use perigrain::scene::{EdgeWeights, family};
 
 fn row(name: &str, weights: &str, h: f64, m: &FamilyMeasures) {
@@ -25,11 +28,7 @@ fn row(name: &str, weights: &str, h: f64, m: &FamilyMeasures) {
 }
 
 fn measure_3d(kind: CubicLattice, h: f64, w: VolumeWeights) -> FamilyMeasures {
-    let members: Vec<([f64; 3], f64)> = cubic_family(kind, h, w)
-        .into_iter()
-        .map(|(v, w)| (v.to_array(), w))
-        .collect();
-    measure_family(&members, h)
+    measure_family(&cubic_members(&cubic_family(kind, h, w)), h)
 }
 
 fn main() {
@@ -46,13 +45,7 @@ fn main() {
                 (EdgeWeights::Full, "full"),
                 (EdgeWeights::PartialArea, "partial"),
             ] {
-                let members: Vec<([f64; 2], f64)> = family(kind, h, w)
-                    .into_iter()
-                    .map(|((i, j), wt)| {
-                        let (x, y) = kind.offset(i, j);
-                        ([x, y], wt)
-                    })
-                    .collect();
+                let members = planar_members(kind, &family(kind, h, w));
                 row(name, wname, h, &measure_family(&members, h));
             }
         }

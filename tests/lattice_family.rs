@@ -3,26 +3,18 @@
 //! family, whose constants are those of a 3D PMB material (`c = 12E/(πh⁴)`, ν = 1/4).
 
 use perigrain::components::LatticeKind;
-use perigrain::dim3::{CubicLattice, FamilyMeasures, VolumeWeights, cubic_family, measure_family};
+use perigrain::dim3::{
+    CubicLattice, FamilyMeasures, VolumeWeights, cubic_family, cubic_members, measure_family,
+    planar_members,
+};
 use perigrain::scene::{EdgeWeights, family};
 
 fn measure_2d(kind: LatticeKind, h: f64, weights: EdgeWeights) -> FamilyMeasures {
-    let members: Vec<([f64; 2], f64)> = family(kind, h, weights)
-        .into_iter()
-        .map(|((i, j), w)| {
-            let (x, y) = kind.offset(i, j);
-            ([x, y], w)
-        })
-        .collect();
-    measure_family(&members, h)
+    measure_family(&planar_members(kind, &family(kind, h, weights)), h)
 }
 
 fn measure_3d(kind: CubicLattice, h: f64, weights: VolumeWeights) -> FamilyMeasures {
-    let members: Vec<([f64; 3], f64)> = cubic_family(kind, h, weights)
-        .into_iter()
-        .map(|(v, w)| (v.to_array(), w))
-        .collect();
-    measure_family(&members, h)
+    measure_family(&cubic_members(&cubic_family(kind, h, weights)), h)
 }
 
 #[test]

@@ -10,6 +10,10 @@
 //! computed here at one node per unit volume (lengths in `dx`), so the ratios below are those of
 //! the discrete family to its continuum, and do not depend on `c`, `s0` or `dx`.
 
+use glam::DVec3;
+
+use crate::components::LatticeKind;
+
 /// The measures of a bond family, each against the continuum family of the same horizon.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FamilyMeasures {
@@ -85,6 +89,24 @@ fn directions<const D: usize>() -> Vec<[f64; D]> {
 
 fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// A 2D stencil's bond family (grid offsets with their weights, as `scene::family` gives them)
+/// as the vectors in `dx` on lattice `kind` that [`measure_family`] reads.
+pub fn planar_members(kind: LatticeKind, family: &[((i32, i32), f64)]) -> Vec<([f64; 2], f64)> {
+    family
+        .iter()
+        .map(|&((i, j), w)| {
+            let (x, y) = kind.offset(i, j);
+            ([x, y], w)
+        })
+        .collect()
+}
+
+/// A cubic lattice's bond family ([`crate::dim3::cubic_family`]) as the arrays that
+/// [`measure_family`] reads.
+pub fn cubic_members(family: &[(DVec3, f64)]) -> Vec<([f64; 3], f64)> {
+    family.iter().map(|&(v, w)| (v.to_array(), w)).collect()
 }
 
 /// The measures of the bond family `family` (every member `ξ`, in units of `dx`, with its

@@ -11,6 +11,6 @@ pub mod family;
 pub mod lattice;
 pub mod penny;
 
-pub use family::{FamilyMeasures, measure_family};
+pub use family::{FamilyMeasures, cubic_members, measure_family, planar_members};
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
 pub use penny::{Penny, sample_pennies, segment_crosses_penny};
