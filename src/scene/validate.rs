@@ -138,13 +138,44 @@ fn modulus(field: &str, v: f64) -> Result<(), SceneError> {
     }
 }
 
+/// What the body's checks find that later checks' messages name: the body's size (m) and the
+/// nodes across it (a rectangle's: those of the square of the same node count).
+#[derive(Clone, Copy)]
+struct BodySize {
+    diameter: f64,
+    nodes_per_diameter: u32,
+}
+
 impl Scene {
     /// Checks every value's type-independent constraints (sign, range, consistency), including a
     /// fixed time step against the stability limit and the memory the body would need.
     ///
     /// # Errors
-    /// [`SceneError::Invalid`] naming the first field at fault.
+    /// [`SceneError::Invalid`] naming the first field at fault, the sections checked in the
+    /// order below.
     pub fn validate(&self) -> Result<(), SceneError> {
+        self.check_version()?;
+        self.check_name()?;
+        let size = self.check_body()?;
+        self.check_horizon()?;
+        self.check_material()?;
+        self.check_defects()?;
+        self.loading
+            .spec()
+            .validate(&self.loading_facts())
+            .map_err(|e| bad(&e.field, e.message))?;
+        self.check_contact()?;
+        non_negative("damping.ratio", self.damping.ratio)?;
+        self.check_time_step()?;
+        self.check_stop()?;
+        self.check_output()?;
+        let derived = Derived::new(self);
+        self.check_derived(&derived, size)?;
+        self.check_stability(&derived, size)?;
+        self.check_memory()
+    }
+
+    fn check_version(&self) -> Result<(), SceneError> {
         if !(1..=SCENE_VERSION).contains(&self.version) {
             return Err(bad(
                 "version",
@@ -154,6 +185,10 @@ impl Scene {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    fn check_name(&self) -> Result<(), SceneError> {
         if self.name.is_empty()
             || self.name.len() > MAX_NAME_BYTES
             || self.name.contains(['/', '\\'])
@@ -169,7 +204,12 @@ impl Scene {
                 ),
             ));
         }
-        let (diameter, nodes_per_diameter, horizon_factor) = match self.body {
+        Ok(())
+    }
+
+    /// The body's shape and grid (the horizon apart).
+    fn check_body(&self) -> Result<BodySize, SceneError> {
+        match self.body {
             Body::Disk {
                 diameter,
                 nodes_per_diameter,
@@ -189,7 +229,10 @@ impl Scene {
                         format!("expected an angle in degrees within ±360, got {grid_rotation}"),
                     ));
                 }
-                (diameter, nodes_per_diameter, self.body.horizon_factor())
+                Ok(BodySize {
+                    diameter,
+                    nodes_per_diameter,
+                })
             }
             Body::Rect {
                 width,
@@ -224,14 +267,22 @@ impl Scene {
                         ));
                     }
                 }
-                // The node count of the equivalent square, for the memory estimate below.
+                // The node count of the equivalent square, for the derived figures' messages.
                 let (nx, ny) = self.body.rect_cells().expect("a rectangle");
                 let equivalent = (f64::from(nx) * f64::from(ny) / std::f64::consts::FRAC_PI_4)
                     .sqrt()
                     .ceil() as u32;
-                (width.max(height), equivalent, self.body.horizon_factor())
+                Ok(BodySize {
+                    diameter: width.max(height),
+                    nodes_per_diameter: equivalent,
+                })
             }
-        };
+        }
+    }
+
+    /// The horizon, given in metres or in spacings (not both), within 1 to 10 spacings.
+    fn check_horizon(&self) -> Result<(), SceneError> {
+        let horizon_factor = self.body.horizon_factor();
         let given_factor = self.body.horizon_fields();
         if let Some(h) = given_factor.0 {
             positive("body.horizon", h)?;
@@ -257,10 +308,14 @@ impl Scene {
                 format!("expected 1 to 10 grid spacings, got {horizon_factor}"),
             ));
         }
+        Ok(())
+    }
+
+    fn check_material(&self) -> Result<(), SceneError> {
         positive("material.youngs_modulus", self.material.youngs_modulus)?;
         positive("material.density", self.material.density)?;
         match self.material.fracture {
-            Fracture::Energy(g) => positive("material.fracture.Energy", g)?,
+            Fracture::Energy(g) => positive("material.fracture.Energy", g),
             Fracture::CriticalStretch(s) => {
                 positive("material.fracture.CriticalStretch", s)?;
                 if s >= 1.0 {
@@ -269,10 +324,14 @@ impl Scene {
                         format!("expected a stretch below 1, got {s}"),
                     ));
                 }
+                Ok(())
             }
         }
+    }
+
+    fn check_defects(&self) -> Result<(), SceneError> {
         match &self.defects {
-            Defects::None => {}
+            Defects::None => Ok(()),
             Defects::Random {
                 d_over_d0,
                 count_at_d0,
@@ -303,6 +362,7 @@ impl Scene {
                         format!("expected an angle in degrees within ±360, got {rotation}"),
                     ));
                 }
+                Ok(())
             }
             Defects::List(list) => {
                 for (i, d) in list.iter().enumerate() {
@@ -325,12 +385,12 @@ impl Scene {
                     }
                     modulus(&format!("{f}.modulus_ratio"), d.modulus_ratio)?;
                 }
+                Ok(())
             }
         }
-        self.loading
-            .spec()
-            .validate(&self.loading_facts())
-            .map_err(|e| bad(&e.field, e.message))?;
+    }
+
+    fn check_contact(&self) -> Result<(), SceneError> {
         non_negative("contact.stiffness", self.contact.stiffness)?;
         non_negative("contact.friction", self.contact.friction)?;
         non_negative("contact.viscosity", self.contact.viscosity)?;
@@ -346,7 +406,10 @@ impl Scene {
                 ),
             ));
         }
-        non_negative("damping.ratio", self.damping.ratio)?;
+        Ok(())
+    }
+
+    fn check_time_step(&self) -> Result<(), SceneError> {
         match self.time_step {
             TimeStepSpec::Auto { safety } => {
                 if !(safety.is_finite() && safety > 0.0 && safety <= 1.0) {
@@ -355,9 +418,13 @@ impl Scene {
                         format!("expected a factor in (0, 1], got {safety}"),
                     ));
                 }
+                Ok(())
             }
-            TimeStepSpec::Fixed(dt) => positive("time_step.Fixed", dt)?,
+            TimeStepSpec::Fixed(dt) => positive("time_step.Fixed", dt),
         }
+    }
+
+    fn check_stop(&self) -> Result<(), SceneError> {
         if let Some(f) = self.stop.force_below_peak_fraction {
             fraction("stop.force_below_peak_fraction", f)?;
         }
@@ -367,6 +434,10 @@ impl Scene {
         if self.stop.max_steps == 0 {
             return Err(bad("stop.max_steps", "expected at least 1 step"));
         }
+        Ok(())
+    }
+
+    fn check_output(&self) -> Result<(), SceneError> {
         if self.output.record_every == 0 {
             return Err(bad("output.record_every", "expected at least 1"));
         }
@@ -379,9 +450,16 @@ impl Scene {
         if self.output.movie == Some(0) {
             return Err(bad("output.movie", "expected at least 1 (or None)"));
         }
-        fraction("output.damage_threshold", self.output.damage_threshold)?;
+        fraction("output.damage_threshold", self.output.damage_threshold)
+    }
 
-        let derived = Derived::new(self);
+    /// The derived figures, each usable (finite and above zero), and the critical stretch a
+    /// fracture energy gives.
+    fn check_derived(&self, derived: &Derived, size: BodySize) -> Result<(), SceneError> {
+        let BodySize {
+            diameter,
+            nodes_per_diameter,
+        } = size;
         // Each value can be in range and the combination still overflow or underflow (e.g. a
         // diameter of 1e300 m, or a modulus given in Pa where GPa was meant, cubed by the horizon).
         // The fault goes to the diameter where the power of the spacing alone is out of range.
@@ -392,9 +470,9 @@ impl Scene {
             derived.horizon,
         );
         let usable = |v: f64| v.is_finite() && v > 0.0;
-        let (size_field, count_field) = match self.body {
-            Body::Disk { .. } => ("body.diameter", "body.nodes_per_diameter"),
-            Body::Rect { .. } => ("body.spacing", "body.spacing"),
+        let size_field = match self.body {
+            Body::Disk { .. } => "body.diameter",
+            Body::Rect { .. } => "body.spacing",
         };
         let or_diameter = |other: &'static str, power: f64| {
             if usable(power) { other } else { size_field }
@@ -463,6 +541,11 @@ impl Scene {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The time step against the grid's stability limit, and the damping against the step.
+    fn check_stability(&self, derived: &Derived, size: BodySize) -> Result<(), SceneError> {
         if derived.dt > derived.dt_critical {
             return Err(bad(
                 "time_step.Fixed",
@@ -484,24 +567,33 @@ impl Scene {
                      for the explicit step to stay stable",
                     self.damping.ratio,
                     derived.dt,
-                    diameter / (2.0 * std::f64::consts::PI * derived.bar_wave_speed * derived.dt)
+                    size.diameter
+                        / (2.0 * std::f64::consts::PI * derived.bar_wave_speed * derived.dt)
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The memory the body needs against what this machine has free.
+    fn check_memory(&self) -> Result<(), SceneError> {
         let need = self.footprint();
         // A fifth of what is free is left to the system, the page cache and the outputs.
         if let Some(avail) = available_memory()
             && need.bytes > 0.8 * avail
         {
             return Err(bad(
-                count_field,
+                match self.body {
+                    Body::Disk { .. } => "body.nodes_per_diameter",
+                    Body::Rect { .. } => "body.spacing",
+                },
                 format!(
                     "this body needs about {:.1} GiB ({} nodes, {} bonds in a horizon of {} spacings), more than \
                      this machine can give ({:.1} GiB available)",
                     need.bytes / 2f64.powi(30),
                     need.nodes,
                     need.half_bonds / 2,
-                    horizon_factor,
+                    self.body.horizon_factor(),
                     avail / 2f64.powi(30)
                 ),
             ));
