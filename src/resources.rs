@@ -87,9 +87,6 @@ pub struct FailureStats {
     /// Step of the first bond failure and the mean reference position of the nodes that lost a
     /// bond in it (m): where the fracture started.
     pub first_break: Option<(u64, [Real; 2])>,
-    /// The same for the first failure within half a radius of the body's centre: where a
-    /// Brazilian test's splitting crack should start.
-    pub first_central_break: Option<(u64, [Real; 2])>,
 }
 
 /// One recorded sample of the loading history.

@@ -24,8 +24,8 @@ pub enum StepSystems {
     Loading,
     /// Bond forces (`systems::forces::accumulate_bond_forces`); overwrites the force arrays.
     Forces,
-    /// Bond failure (`systems::failure::break_overstretched_bonds`); then what a loading measures
-    /// of the bond forces alone (the grips' force).
+    /// Bond failure (`systems::failure::break_overstretched_bonds`), then [`LoadingFailure`];
+    /// and what a loading measures of the bond forces alone (the grips' force).
     Failure,
     /// Contact with rigid plates, with friction (`systems::contact::apply_plate_contact`); the
     /// contact and damping work of an impact.
@@ -44,6 +44,11 @@ pub enum StepSystems {
 /// recorded displacement, force and reaction (`Recorder::record`), and the loading's own history.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct LoadingRecord;
+
+/// What a loading notes of the bonds broken in the step (a Brazilian test's first central
+/// break): in [`StepSystems::Failure`], after the breaking.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LoadingFailure;
 
 /// The end conditions of the loadings that have their own (an impact's separation, a shear
 /// test's force drop): in [`StepSystems::EndOfTest`], after the generic checks, which win on the

@@ -8,7 +8,9 @@ use crate::analysis::{self, TestResults};
 use crate::components::{Bonds, Lattice, Nodes, Plate};
 use crate::resources::{Clock, EndReason, Status};
 use crate::scene::{Body, Derived, Scene, SceneError};
-pub use crate::schedule::{LoadingEnd, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems};
+pub use crate::schedule::{
+    LoadingEnd, LoadingFailure, LoadingRecord, SimBuilder, SimPlugin, Step, StepSystems,
+};
 use crate::systems::{contact, damping, end_of_test, failure, forces, integrate};
 
 /// Why a simulation could not be built.
@@ -46,6 +48,11 @@ pub fn step_schedule() -> Schedule {
                 KickDrift, Loading, Forces, Failure, Contact, Damping, Kick, Record, EndOfTest,
             )
                 .chain(),
+        )
+        .configure_sets(
+            LoadingFailure
+                .in_set(Failure)
+                .after(failure::break_overstretched_bonds),
         )
         .configure_sets(LoadingRecord.in_set(Record))
         .configure_sets(

@@ -196,6 +196,11 @@ fn foreign_and_damaged_checkpoints_are_refused_and_leave_the_world_alone() {
     let next = checkpoint::FORMAT_VERSION + 1;
     newer[8..12].copy_from_slice(&next.to_le_bytes());
     refuse(&newer, &scene, &format!("format {next}"));
+    // The format before (6: the first central break in the engine's failure counters).
+    let mut older = good.clone();
+    let previous = checkpoint::FORMAT_VERSION - 1;
+    older[8..12].copy_from_slice(&previous.to_le_bytes());
+    refuse(&older, &scene, &format!("format {previous}"));
     let mut other = scene.clone();
     other.seed += 1;
     refuse(&good, &other, "another scene");

@@ -30,8 +30,11 @@ pub const MAGIC: [u8; 8] = *b"PGCKPT\r\n";
 /// Version of the layout of [`Meta`] and [`state::WorldState`]; bumped whenever either changes.
 /// 4: the tangential contact springs ([`crate::components::ContactSlip`], the energy ledger's
 /// copy) and the tangential columns of the force samples. 5: the loading's state as the named
-/// parts its plugin registers ([`crate::saved_state::SavedParts`]) instead of fixed fields.
-pub const FORMAT_VERSION: u32 = 6;
+/// parts its plugin registers ([`crate::saved_state::SavedParts`]) instead of fixed fields. 6: the
+/// per-test energies' state. 7: the Brazilian test's first central break left
+/// [`crate::resources::FailureStats`] for the Brazilian loading's own part
+/// ([`crate::loading::brazilian::FirstCentralBreak`]).
+pub const FORMAT_VERSION: u32 = 7;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// What a checkpoint says about itself.

@@ -6,11 +6,12 @@ use serde::{Deserialize, Serialize};
 
 use super::plates::{PlatesPlugin, SpeedProgram};
 use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
-use crate::components::{Measured, Particle, Plate, PlateForce};
+use crate::components::{Bonds, Measured, Nodes, Particle, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, ForceSample, Recorder};
-use crate::saved_state::components_part;
-use crate::schedule::{LoadingRecord, SimBuilder, SimPlugin};
+use crate::saved_state::{components_part, resource_part};
+use crate::schedule::{LoadingFailure, LoadingRecord, SimBuilder, SimPlugin};
+use crate::systems::failure::mean_damaged_position;
 
 /// Largest share of the estimated plate travel to the peak that the fast approach's slow-down
 /// may cover: beyond it the disk fails while the plates are still fast (measured: an 8 m/s
@@ -124,6 +125,10 @@ impl LoadingSpec for BrazilianSpec {
     fn build(&self, sim: &mut SimBuilder<'_>) {
         PlatesPlugin.build(sim);
         sim.save_part(components_part::<SpeedProgram>("brazilian speed programs"));
+        sim.save_part(resource_part::<FirstCentralBreak>(
+            "brazilian first central break",
+        ));
+        sim.add_systems(watch_central_break.in_set(LoadingFailure));
         sim.add_systems(record_plates.in_set(LoadingRecord));
     }
 
@@ -138,7 +143,7 @@ impl LoadingSpec for BrazilianSpec {
             return Vec::new();
         };
         let peak = world.resource::<Recorder>().peak_force;
-        let central = world.resource::<FailureStats>().first_central_break;
+        let central = world.get_resource::<FirstCentralBreak>().and_then(|c| c.0);
         vec![
             (
                 "tensile_strength",
@@ -160,6 +165,31 @@ impl LoadingSpec for BrazilianSpec {
             diametral_cut: at.diametral_cut,
         };
         spawn_plates_at(world, at.bounds.0, at.bounds.1, speed);
+        world.insert_resource(FirstCentralBreak::default());
+    }
+}
+
+/// The first failure within half a radius (`D/4`) of the disk's centre, where a splitting crack
+/// should start: its step and the mean reference position (m) of the nodes within that circle
+/// that had lost a bond by then. Carried from step to step, so checkpointed.
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct FirstCentralBreak(pub Option<(u64, [Real; 2])>);
+
+/// Notes the [`FirstCentralBreak`] at the first step that breaks a bond while a node within
+/// `D/4` of the centre has lost one (the body's only, so the step's breaking is the body's).
+pub fn watch_central_break(
+    clock: Res<Clock>,
+    stats: Res<FailureStats>,
+    mut central: ResMut<FirstCentralBreak>,
+    bodies: Query<(&Nodes, &Bonds, &Particle)>,
+) {
+    if central.0.is_some() || stats.broken_last_step == 0 {
+        return;
+    }
+    for (nodes, bonds, particle) in &bodies {
+        let r = 0.25 * particle.diameter;
+        central.0 =
+            mean_damaged_position(&nodes.ref_pos, &bonds.broken, r).map(|x| (clock.step, x));
     }
 }
 

@@ -5,7 +5,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::components::{Bonds, Material, Nodes, Particle};
+use crate::components::{Bonds, Material, Nodes};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats};
 
@@ -44,19 +44,14 @@ pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
 pub fn break_overstretched_bonds(
     clock: Res<Clock>,
     mut stats: ResMut<FailureStats>,
-    mut bodies: Query<(&Nodes, &mut Bonds, &Material, &Particle)>,
+    mut bodies: Query<(&Nodes, &mut Bonds, &Material)>,
 ) {
     let mut count = 0;
-    for (nodes, mut bonds, material, particle) in &mut bodies {
+    for (nodes, mut bonds, material) in &mut bodies {
         let n = break_bonds(&nodes.pos, &mut bonds, material.critical_stretch);
         if n > 0 && stats.first_break.is_none() {
             stats.first_break = mean_damaged_position(&nodes.ref_pos, &bonds.broken, f64::INFINITY)
                 .map(|x| (clock.step, x));
-        }
-        if n > 0 && stats.first_central_break.is_none() {
-            let r = 0.25 * particle.diameter;
-            stats.first_central_break =
-                mean_damaged_position(&nodes.ref_pos, &bonds.broken, r).map(|x| (clock.step, x));
         }
         count += n;
     }
@@ -64,8 +59,13 @@ pub fn break_overstretched_bonds(
     stats.broken_total += count;
 }
 
-/// Mean reference position of the nodes within `radius` of the origin that lost a bond.
-fn mean_damaged_position(ref_pos: &[Vector], broken: &[u32], radius: Real) -> Option<[Real; 2]> {
+/// Mean reference position of the nodes within `radius` of the origin that lost a bond (`broken`:
+/// each node's broken bonds, [`Bonds::broken`]).
+pub fn mean_damaged_position(
+    ref_pos: &[Vector],
+    broken: &[u32],
+    radius: Real,
+) -> Option<[Real; 2]> {
     let (sum, k) = broken
         .iter()
         .zip(ref_pos)
