@@ -93,12 +93,15 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         );
     }
     if let Some(e) = crate::scene::estimate_duration(&scene, d) {
+        let peak = e.peak.map_or(String::new(), |(t, force)| {
+            format!(", peak near step {:.0} at about {force:.3e} N/m", t / d.dt)
+        });
         println!(
-            "test length      about {} steps = {:.6e} s, peak near step {:.0} at about {:.3e} N/m (the plates' speed program on a model of the force and the breaking; README § Scenes)",
+            "test length      {} {} steps = {:.6e} s{peak} ({})",
+            about(e.at_least),
             e.steps,
             e.end_time,
-            e.peak_time / d.dt,
-            e.peak_force
+            e.model
         );
     }
     println!(
@@ -128,6 +131,11 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
         println!("warning: {w}");
     }
     Ok(0)
+}
+
+/// How sure an estimate is: "at least about" where the model leaves out what lengthens a test.
+fn about(at_least: bool) -> &'static str {
+    if at_least { "at least about" } else { "about" }
 }
 
 /// Whether the file holds a study (`Study(` after the comments), not a scene. Reads at most its
@@ -166,25 +174,33 @@ fn check_study(path: &Path) -> anyhow::Result<i32> {
         plan.references.len()
     );
     let (mut updates, mut unknown, mut nodes_total) = (0.0, 0usize, 0.0);
+    let mut at_least = false;
     let mut per_scene = |scene: &crate::scene::Scene, count: usize| {
         let d = crate::scene::Derived::new(scene);
         let fp = scene.footprint();
         nodes_total += fp.nodes as f64 * count as f64;
-        let steps = crate::scene::estimate_duration(scene, &d).map(|e| e.steps);
-        match steps {
-            Some(s) => updates += s as f64 * fp.half_bonds as f64 / 2.0 * count as f64,
+        let estimate = crate::scene::estimate_duration(scene, &d);
+        match estimate {
+            Some(e) => {
+                updates += e.steps as f64 * fp.half_bonds as f64 / 2.0 * count as f64;
+                at_least |= e.at_least;
+            }
             None => unknown += count,
         }
-        (steps, fp.nodes)
+        (estimate, fp.nodes)
     };
     for p in &plan.points {
-        let (steps, nodes) = per_scene(&p.scene, study.samples as usize);
+        let (estimate, nodes) = per_scene(&p.scene, study.samples as usize);
         println!(
-            "point {:>3}        {:<40} {:>7} nodes, about {} steps per test",
+            "point {:>3}        {:<40} {:>7} nodes, {} steps per test",
             p.index,
             p.label,
             nodes,
-            steps.map_or("?".to_string(), |s| s.to_string())
+            estimate.map_or("about ?".to_string(), |e| format!(
+                "{} {}",
+                about(e.at_least),
+                e.steps
+            ))
         );
     }
     for r in &plan.references {
@@ -204,7 +220,8 @@ fn check_study(path: &Path) -> anyhow::Result<i32> {
         })?
     };
     println!(
-        "bond updates     about {updates:.3e} in all{}",
+        "bond updates     {} {updates:.3e} in all{}",
+        about(at_least),
         if unknown > 0 {
             format!(" ({unknown} tests of a loading without a step estimate left out)")
         } else {
@@ -212,7 +229,8 @@ fn check_study(path: &Path) -> anyhow::Result<i32> {
         }
     );
     println!(
-        "time             about {:.1} h on one core ({:.3e} bond updates/s measured here on the first test's scene; a study runs one test per core)",
+        "time             {} {:.1} h on one core ({:.3e} bond updates/s measured here on the first test's scene; a study runs one test per core)",
+        about(at_least),
         updates / rate / 3600.0,
         rate
     );

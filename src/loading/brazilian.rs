@@ -5,7 +5,9 @@ use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::plates::{PlatesPlugin, SpeedProgram};
-use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
+use super::{
+    DurationEstimate, Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive,
+};
 use crate::components::{Bonds, Measured, Nodes, Particle, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, ForceSample, Recorder};
@@ -87,23 +89,13 @@ impl LoadingSpec for BrazilianSpec {
         Ok(())
     }
 
-    /// The plate travel to the defect-free splitting load over the plate speed: the disk's
-    /// elastic closing `2·s0·D` plus the flattening of the two contact arcs (Hertz-like, `a` the
-    /// half-width of the arc under the splitting load).
+    /// The plates' [`closing`] at the defect-free splitting load over the plate speed.
     fn loading_time(&self, f: &Figures) -> Option<f64> {
-        let (diameter, e) = (f.facts.size, f.facts.youngs_modulus);
-        let s0 = f.critical_stretch;
-        let force = f.splitting_load;
-        let k = f.facts.contact_stiffness * e / diameter;
-        let travel = if k > 0.0 {
-            let a = (1.5 * force * 0.5 * diameter / k)
-                .cbrt()
-                .min(0.5 * diameter);
-            2.0 * s0 * diameter + 2.0 * a * a / diameter
-        } else {
-            2.0 * s0 * diameter
-        };
-        Some(travel / self.plate_speed)
+        Some(closing(f, 1.0) / self.plate_speed)
+    }
+
+    fn duration(&self, f: &Figures) -> Option<DurationEstimate> {
+        self.estimate_duration(f)
     }
 
     fn warnings(&self, f: &Figures, loading_time: Option<f64>) -> Vec<String> {
@@ -190,6 +182,154 @@ pub fn watch_central_break(
         let r = 0.25 * particle.diameter;
         central.0 =
             mean_damaged_position(&nodes.ref_pos, &bonds.broken, r).map(|x| (clock.step, x));
+    }
+}
+
+/// The plates' closing (m) at the force `fraction·F_s`, `F_s = 0.72·E·s0·D` the defect-free
+/// splitting estimate ([`Figures::splitting_load`]): the disk's elastic compression
+/// `2·s0·D·fraction` plus the flattening `2·a²/D` of the two contact arcs, Hertz-like,
+/// `a = (1.5·fraction·F_s·(D/2)/K)^(1/3)` the half-width of an arc under the contact stiffness
+/// `K`. Within 1% of `scenes/brazilian_intact.ron`'s measured closing up to 0.6 of `F_s` and 7%
+/// high at its peak.
+pub fn closing(f: &Figures, fraction: f64) -> f64 {
+    let diameter = f.facts.size;
+    let k = f.facts.contact_stiffness * f.facts.youngs_modulus / diameter;
+    let cushion = if k > 0.0 {
+        let a = (1.5 * fraction * f.splitting_load * 0.5 * diameter / k)
+            .cbrt()
+            .min(0.5 * diameter);
+        2.0 * a * a / diameter
+    } else {
+        0.0
+    };
+    2.0 * f.critical_stretch * diameter * fraction + cushion
+}
+
+/// Peak force of a defect-free disk over the splitting estimate `0.72·E·s0·D` (0.89 measured
+/// at 256 nodes per diameter, 0.98 at 128).
+pub const DEFECT_FREE_PEAK: f64 = 0.89;
+/// Strength of a defective disk over the defect-free one's (the reference population at
+/// D/D0 = 1–8: 0.72–0.57, docs/study-256-square; the default sample: 0.62).
+pub const DEFECTIVE_STRENGTH: f64 = 0.6;
+/// Force of the first broken bond of a defective disk over its peak (docs/LOADING.md § Fewer steps:
+/// about 0.4; 0.29 in the default run).
+pub const FIRST_BREAK: f64 = 0.4;
+/// Force from which a defective disk breaks bonds intensely, over its peak (0.76 in the
+/// default run: where the plates slow down to the final speed).
+pub const INTENSE_BREAK: f64 = 0.75;
+/// Transit times `D/c` from the peak to the end on the force drop (5.2 in the default run, 3.9
+/// in the defect-free one).
+pub const POST_PEAK_TRANSITS: f64 = 5.0;
+
+/// Integration steps of the step estimate per transit time.
+const STEPS_PER_TRANSIT: f64 = 20.0;
+/// The most integration steps of the step estimate: the step grows for slow tests so that the
+/// estimate stays cheap.
+const MAX_STEPS: f64 = 200_000.0;
+
+impl BrazilianSpec {
+    /// How many steps the test will take, estimated before it runs. The model, in three parts:
+    ///
+    /// 1. **Force against closing**: the plates' [`closing`] at a force `f·F_s`.
+    /// 2. **What breaks when**, as fractions of `F_s` (measured at 256 nodes per diameter, README
+    ///    § Fewer steps): a defect-free disk peaks at [`DEFECT_FREE_PEAK`] and breaks its first
+    ///    bond there; a disk holding defects ([`SceneFacts::defective`]) peaks at
+    ///    [`DEFECTIVE_STRENGTH`] of that (the reference population's mean σ_t/σ_th at
+    ///    D/D0 ≥ 1, docs/study-256-square), breaks its first bond at [`FIRST_BREAK`] of its
+    ///    peak and breaks intensely from [`INTENSE_BREAK`] of its peak. Other populations are
+    ///    weaker or stronger: the estimate is for the reference one.
+    /// 3. **The plates' program**: the scene's own [`SpeedProgram`] (the one the run uses) is
+    ///    fed that force and those breaks and integrated in steps of a twentieth of a transit
+    ///    time; the test ends [`POST_PEAK_TRANSITS`] transit times after the peak (the crack
+    ///    crossing and the force dropping), or at `max_travel`, or at the step cap.
+    ///
+    /// For `scenes/brazilian.ron` it gives 8 506 steps against 8 682 run (−2%), and 22 281
+    /// against 19 388 for `scenes/brazilian_intact.ron` (+15%); at 64 nodes per diameter 1 315
+    /// against 1 440 and 3 543 against 3 756; at 128, 3 351 against 3 973 (measured 2026-12-17;
+    /// `tests/step_estimate.rs`). The constant-speed figure `check` printed before, the travel
+    /// to `F_s` over the final speed, said 47 535 for the default scene. `None` for values out
+    /// of range.
+    pub fn estimate_duration(&self, f: &Figures) -> Option<DurationEstimate> {
+        let BrazilianSpec {
+            plate_speed,
+            approach,
+        } = *self;
+        let fs = f.splitting_load;
+        let travel = |x: f64| closing(f, x);
+        // The force fraction at a closing `u`: travel is increasing in f.
+        let fraction = |u: f64| {
+            let (mut lo, mut hi) = (0.0, 4.0);
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if travel(mid) < u { lo = mid } else { hi = mid }
+            }
+            0.5 * (lo + hi)
+        };
+        let (peak, first_break, intense) = if f.facts.defective {
+            let p = DEFECT_FREE_PEAK * DEFECTIVE_STRENGTH;
+            (p, FIRST_BREAK * p, INTENSE_BREAK * p)
+        } else {
+            (DEFECT_FREE_PEAK, DEFECT_FREE_PEAK, DEFECT_FREE_PEAK)
+        };
+        let transit = f.transit_time;
+        let speed = PlateSpeed {
+            plate_speed,
+            approach,
+            transit_time: transit,
+            splitting_load: fs,
+            // Large enough that the one bond fed as the first break stays far below the intensity
+            // trigger, which is fed its own count at once.
+            diametral_cut: 1 << 20,
+        };
+        let mut program = SpeedProgram::of_approach(&speed, Vector::new(0.0, -1.0), 1.0);
+        let u_peak = travel(peak);
+        let tau = (transit / STEPS_PER_TRANSIT).max(u_peak / plate_speed / MAX_STEPS);
+        if !(tau.is_finite() && tau > 0.0 && u_peak.is_finite()) {
+            return None;
+        }
+        let cap = f.facts.max_steps as f64 * f.dt;
+        let max_travel = f.facts.max_travel.unwrap_or(f64::INFINITY);
+        let (mut t, mut u, mut broken, mut intense_fed) = (0.0, 0.0, 0u64, false);
+        let mut peak_time = None;
+        let end_time = loop {
+            if peak_time.is_none() && u >= u_peak {
+                peak_time = Some(t);
+            }
+            let ended_by_drop = f.facts.force_drop.is_some()
+                && peak_time.is_some_and(|tp| t >= tp + POST_PEAK_TRANSITS * transit);
+            if ended_by_drop || u >= max_travel || t >= cap {
+                break t.min(cap);
+            }
+            if t > 3.0 * MAX_STEPS * tau {
+                return None;
+            }
+            let force = fraction(u);
+            let mut broke = 0;
+            if broken == 0 && force >= first_break {
+                broke = 1;
+            }
+            if !intense_fed && force >= intense {
+                intense_fed = true;
+                // Without a between speed there is no intensity trigger (`u64::MAX`).
+                broke += program
+                    .as_ref()
+                    .map_or(0, |p| p.intense_breaks.min(1 << 40));
+            }
+            broken += broke;
+            let v = match &mut program {
+                Some(p) => p.update(t + 0.5 * tau, broke, broken, force * fs),
+                None => plate_speed,
+            };
+            u += v * tau;
+            t += tau;
+        };
+        Some(DurationEstimate {
+            peak: Some((peak_time.unwrap_or(end_time), peak * fs)),
+            end_time,
+            steps: ((end_time / f.dt).ceil() as u64).min(f.facts.max_steps),
+            at_least: false,
+            model: "the plates' speed program on a model of the force and the breaking; README § Scenes",
+        })
     }
 }
 

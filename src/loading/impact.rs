@@ -28,7 +28,9 @@ use serde::{Deserialize, Serialize};
 
 use super::energy_ledger::{EnergyLedger, account_energy, fracture_energy};
 use super::history::LoadingHistory;
-use super::{Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
+use super::{
+    DurationEstimate, Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive,
+};
 use crate::analysis::{kinetic_energy, strain_energy};
 use crate::components::{Bonds, ContactLaw, ContactRadii, Material, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
@@ -106,6 +108,10 @@ impl LoadingSpec for ImpactSpec {
         positive("contact.stiffness", facts.contact_stiffness)
     }
 
+    fn duration(&self, f: &Figures) -> Option<DurationEstimate> {
+        rebound_duration(self, f)
+    }
+
     fn warnings(&self, f: &Figures, _: Option<f64>) -> Vec<String> {
         let ratio = f.facts.damping_ratio;
         if ratio > 0.0 {
@@ -139,6 +145,56 @@ impl LoadingSpec for ImpactSpec {
     fn results(&self, world: &World) -> Vec<(&'static str, Real)> {
         summary(world)
     }
+}
+
+/// `2·∫₀¹ dx/√(1 − x^(5/2))`: the time a body stays in a contact whose force grows as the
+/// indentation to the power 3/2, in units of the largest indentation over the arrival speed
+/// (Hertz).
+const HERTZ_TIME: Real = 2.9432;
+
+/// How long an impact runs if its particle rebounds intact, estimated from the scene: a lower
+/// bound for one that breaks.
+///
+/// The wall's cushion presses the disk as a Brazilian plate does
+/// ([`super::brazilian::closing`]): an arc of half-width `a` carries `F = K·a³/(0.75·D)` and is
+/// flattened by `δ = a²/D`, so `F = C·δ^(3/2)` with `C = (4/3)·K·√D`, `K` the contact
+/// stiffness. A disk of mass `m = ρ·πD²/4` arriving at the normal speed `v = speed·cos(angle)`
+/// stays `T = 2.943·δ_max/v` in such a contact, `δ_max = (5·m·v²/(4·C))^(2/5)` (Hertz; the
+/// disk's own compliance left out), and the force peaks at `C·δ_max^(3/2)` halfway. The run then
+/// ends at the end of the first window without contact ([`detect_separation`]: windows of
+/// `settle_transits` transit times, counted from the start).
+///
+/// On `tests/scenes/ok/impact_small.ron` (32 nodes per diameter, square lattice) the contact
+/// lasts about 505, 415, 365 and 305 steps at 1, 2, 4 and 8 m/s (the force is recorded every 10
+/// steps), against 468, 408, 354 and 308 here, and at 1 and 2 m/s the run takes the 696 and 580
+/// steps estimated (`tests/step_estimate.rs`). A particle that breaks runs longer: its bonds
+/// keep breaking after the contact (at 4 and 8 m/s one and four windows more), and a pulverized
+/// one's debris keeps touching the wall (`scenes/impact.ron` at 40 m/s: 7 650 steps against 675
+/// here). `None` for a rectangle (no arc) or values out of range.
+pub fn rebound_duration(spec: &ImpactSpec, f: &Figures) -> Option<DurationEstimate> {
+    if f.facts.rect.is_some() {
+        return None;
+    }
+    let d = f.facts.size;
+    let c = 4.0 / 3.0 * f.facts.contact_stiffness * f.facts.youngs_modulus / d * d.sqrt();
+    let mass = f.facts.density * std::f64::consts::FRAC_PI_4 * d * d;
+    let v = spec.speed * spec.angle.to_radians().cos();
+    let depth = (5.0 * mass * v * v / (4.0 * c)).powf(0.4);
+    let contact = HERTZ_TIME * depth / v;
+    // The window as `spawn` counts it.
+    let window = (spec.settle_transits * f.transit_time / f.dt).ceil();
+    let steps = ((contact / f.dt / window).ceil() + 1.0) * window;
+    if !(steps.is_finite() && steps > 0.0) {
+        return None;
+    }
+    let steps = (steps as u64).min(f.facts.max_steps);
+    Some(DurationEstimate {
+        peak: Some((0.5 * contact, c * depth.powf(1.5))),
+        end_time: steps as Real * f.dt,
+        steps,
+        at_least: true,
+        model: "an intact particle's rebound: the cushion's contact time, then a quiet window; a particle that breaks runs longer",
+    })
 }
 
 /// The loader of an impact: on the wall's entity, beside its [`Plate`] and [`PlateForce`].

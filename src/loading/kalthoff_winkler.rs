@@ -20,7 +20,9 @@
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive};
+use super::{
+    DurationEstimate, Figures, Invalid, LoadingSpec, SceneFacts, SpawnAt, invalid, positive,
+};
 use crate::components::{Bonds, Defect, Nodes};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats, Recorder};
@@ -124,6 +126,26 @@ impl LoadingSpec for KalthoffWinklerSpec {
             ));
         }
         positive("loading.KalthoffWinkler.tip_radius", self.tip_radius)
+    }
+
+    /// The projectile travels `speed·t`, so the test ends at the first step past
+    /// `stop.max_travel / speed`, or at the step cap; `None` where a force drop may end it
+    /// before.
+    fn duration(&self, f: &Figures) -> Option<DurationEstimate> {
+        if f.facts.force_drop.is_some() {
+            return None;
+        }
+        let cap = f.facts.max_steps;
+        let steps = f.facts.max_travel.map_or(cap, |travel| {
+            ((travel / (self.speed * f.dt)).ceil() as u64).min(cap)
+        });
+        Some(DurationEstimate {
+            peak: None,
+            end_time: steps as Real * f.dt,
+            steps,
+            at_least: false,
+            model: "the projectile's travel to stop.max_travel at its speed",
+        })
     }
 
     fn build(&self, sim: &mut SimBuilder<'_>) {

@@ -94,6 +94,13 @@ pub struct SceneFacts {
     pub force_drop: Option<f64>,
     /// `stop.max_travel`: the loading's displacement that ends the test.
     pub max_travel: Option<f64>,
+    /// `stop.max_steps`: the step cap.
+    pub max_steps: u64,
+    /// The density (kg/m³).
+    pub density: f64,
+    /// Whether the body holds defects (a non-empty list, or a random population with a positive
+    /// mean count).
+    pub defective: bool,
 }
 
 /// The figures a scene implies that a loading's derived figures and warnings read.
@@ -127,6 +134,23 @@ pub struct SpawnAt<'a> {
     pub diametral_cut: usize,
 }
 
+/// How long a test will run, estimated from the scene before it runs (`perigrain check`, and
+/// the cost of a study).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DurationEstimate {
+    /// When the model puts the peak force (s) and the force (N/m), where it has one.
+    pub peak: Option<(f64, f64)>,
+    /// Time to the end (s).
+    pub end_time: f64,
+    /// Steps to the end (at most the step cap).
+    pub steps: u64,
+    /// Whether the model leaves out what can only make the test longer, so that the test may
+    /// run well past the estimate (an impact's breaking).
+    pub at_least: bool,
+    /// The model in a few words, for `check` to print beside the figure.
+    pub model: &'static str,
+}
+
 /// One loading: what the scene's `Loading` variant hands every question to.
 pub trait LoadingSpec {
     /// The loading's name in outputs (`brazilian`, `impact`, …).
@@ -147,6 +171,12 @@ pub trait LoadingSpec {
     /// The time to load the body to failure at the loading's rate (s), to compare with the wave
     /// transit time; `None` without a loading rate.
     fn loading_time(&self, figures: &Figures) -> Option<f64> {
+        let _ = figures;
+        None
+    }
+    /// The test's length estimated from the scene ([`DurationEstimate`]); `None` where the
+    /// loading has no model of it (`check` then prints "about ? steps").
+    fn duration(&self, figures: &Figures) -> Option<DurationEstimate> {
         let _ = figures;
         None
     }

@@ -2,7 +2,6 @@
 //! ([`load`], [`Scene::validate`]) and what it implies before anything runs ([`Derived`]).
 
 mod derived;
-mod duration;
 mod error;
 mod footprint;
 mod integer_hint;
@@ -15,11 +14,12 @@ mod types;
 mod validate;
 mod warnings;
 
+pub use crate::loading::DurationEstimate;
 pub use derived::{Derived, FamilyElasticity, POISSON_RATIO, edge_weight, family, stencil};
-pub use duration::{DurationEstimate, estimate as estimate_duration};
 pub use error::SceneError;
 pub use footprint::Footprint;
 pub use load::{from_bytes, from_str, load, ron_options};
+pub use loading_facts::estimate_duration;
 pub use partial_area::partial_area;
 pub use spawn::spawn;
 pub use types::*;
