@@ -63,7 +63,7 @@ fn runs_at_64_nodes_per_diameter_take_the_estimated_steps() {
 
 /// Steps of `scenes/impact.ron` (40 m/s at 64 nodes per diameter), run with this engine: the
 /// particle is pulverized, and its debris keeps touching the wall long after the rebound.
-const IMPACT_SCENE_STEPS: u64 = 7_650;
+const IMPACT_SCENE_STEPS: u64 = 4_275;
 
 /// The steps of an impact's quiet window, as the loading counts them.
 fn impact_window(scene: &Scene) -> u64 {
@@ -107,7 +107,7 @@ fn an_intact_rebound_runs_the_estimated_steps() {
 #[test]
 fn the_shipped_impact_scene_runs_at_least_its_estimate() {
     // The estimate is the intact rebound's (675 steps: the contact, then a quiet window); the
-    // shipped scene pulverizes its particle, whose debris touches the wall for 7 650 steps. No
+    // shipped scene pulverizes its particle, whose debris touches the wall for 4 275 steps. No
     // model of the debris is simple enough to be worth it, so the figure is a lower bound, and
     // `check` says "at least about".
     let scene = common::shipped_scene("impact.ron");

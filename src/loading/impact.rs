@@ -169,7 +169,7 @@ const HERTZ_TIME: Real = 2.9432;
 /// steps), against 468, 408, 354 and 308 here, and at 1 and 2 m/s the run takes the 696 and 580
 /// steps estimated (`tests/step_estimate.rs`). A particle that breaks runs longer: its bonds
 /// keep breaking after the contact (at 4 and 8 m/s one and four windows more), and a pulverized
-/// one's debris keeps touching the wall (`scenes/impact.ron` at 40 m/s: 7 650 steps against 675
+/// one's debris keeps touching the wall (`scenes/impact.ron` at 40 m/s: 4 275 steps against 675
 /// here). `None` for a rectangle (no arc) or values out of range.
 pub fn rebound_duration(spec: &ImpactSpec, f: &Figures) -> Option<DurationEstimate> {
     if f.facts.rect.is_some() {
