@@ -190,7 +190,7 @@ fn a_disk_meeting_the_wall_with_its_circle_starts_without_overlap() {
     // edge nodes reach out to the circle), defect-free, at 1 m/s and 48 nodes per diameter: an
     // elastic rebound off a wall much softer than the waves. When the wall stood half a spacing
     // below the lowest node (until 2026-12-17), the edge nodes of the bottom chord started
-    // inside it and their springs threw the disk off: every bond broke, it flew back at 17
+    // inside it and their springs threw the disk off: 96% of its bonds broke, it flew back at 17
     // times its speed and the balance was out by 500 K0.
     let mut s = shipped_scene("impact.ron");
     s.defects = perigrain::scene::Defects::None;
