@@ -69,7 +69,7 @@ run_lammps() { # cores -> prints bond updates per second
 
 run_perigrain() { # threads -> prints bond updates per second
   local line
-  line="$("$PERIGRAIN" --threads "$1" --steps "$STEPS")" || die "perigrain failed on $1 thread(s)"
+  line="$("$PERIGRAIN" --threads "$1" --steps "$STEPS" --scene "$HERE/disk_square.ron")" || die "perigrain failed on $1 thread(s)"
   echo "$line" >&2
   echo "$line" | sed -n 's/.* bonds=\([0-9]*\).*/\1/p' >"$WORK/perigrain_bonds"
   echo "$line" | sed -n 's/.*bond_updates_per_second=\([0-9.eE+-]*\).*/\1/p'
