@@ -6,8 +6,8 @@ use std::path::Path;
 
 use super::StudyError;
 use super::comminution::{
-    Comminution, ImpactBreakage, ImpactLevel, SizeInput, SizeLaw, T_N, breakage_functions_csv,
-    breakage_matrix_csv,
+    Comminution, ImpactBreakage, ImpactLevel, SizeFit, SizeInput, SizeLaw, T_N,
+    breakage_functions_csv, breakage_matrix_csv,
 };
 use super::figures;
 use super::stats::Interval;
@@ -252,6 +252,72 @@ fn impact_figures(
     ])
 }
 
+/// Kolmogorov–Smirnov critical distance at the 5% level for `n` draws (the asymptotic
+/// `1.36/√n`, within 1% of the exact value from about 35 draws on).
+fn ks_critical_5pct(n: usize) -> f64 {
+    1.36 / (n as f64).sqrt()
+}
+
+/// What the breakage-probability table can mislead on: sizes where a law is rejected at the
+/// 5% level, and Tavares medians above their own truncation.
+fn fit_warnings(sizes: &[SizeFit]) -> String {
+    let rejected = |ks: fn(&SizeFit) -> Option<f64>| -> Vec<&str> {
+        sizes
+            .iter()
+            .filter(|z| {
+                ks(z).is_some_and(|d| {
+                    z.tests_with_energy > 0 && d > ks_critical_5pct(z.tests_with_energy)
+                })
+            })
+            .map(|z| z.label.as_str())
+            .collect()
+    };
+    let mut s = String::new();
+    let master = rejected(|z| z.master_ks);
+    if !master.is_empty() {
+        let _ = writeln!(
+            s,
+            "*Warning:* the master curve is rejected at the 5% level (D > 1.36/√N) {}: \
+             one f_Mat and W_m,min do not describe the breakage probability of those sizes; use their own \
+             distributions (Tavares's, or the empirical one in `tests.csv`).\n",
+            if master.len() == sizes.len() {
+                format!("at every one of the {} sizes", sizes.len())
+            } else {
+                format!(
+                    "at {} of {} sizes ({})",
+                    master.len(),
+                    sizes.len(),
+                    master.join(", ")
+                )
+            }
+        );
+    }
+    let tavares = rejected(|z| z.tavares_ks);
+    if !tavares.is_empty() {
+        let _ = writeln!(
+            s,
+            "*Warning:* Tavares's law is rejected at the 5% level at {} ({}).\n",
+            if tavares.len() == 1 {
+                "one size"
+            } else {
+                "these sizes"
+            },
+            tavares.join(", ")
+        );
+    }
+    if sizes.iter().any(|z| {
+        z.tavares
+            .is_some_and(|t| t.e_max.is_some_and(|m| t.e50 > m))
+    }) {
+        let _ = writeln!(
+            s,
+            "E50 is the median of E* = E_max·E/(E_max − E), not of W_m (the median W_m is E50·E_max/(E_max + E50)), \
+             so it exceeds E_max wherever the median energy is above E_max/2.\n"
+        );
+    }
+    s
+}
+
 fn ci(i: &Interval) -> String {
     if i.resamples == 0 {
         "–".into()
@@ -302,6 +368,7 @@ pub fn markdown(c: &Comminution, has_matrix: bool) -> String {
             );
         }
         s.push('\n');
+        s.push_str(&fit_warnings(&c.sizes));
     }
     if c.sizes.iter().any(|z| !z.size_laws.is_empty()) {
         let _ = writeln!(
@@ -422,4 +489,52 @@ pub fn markdown(c: &Comminution, has_matrix: bool) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::comminution::TruncatedLogNormal;
+    use std::collections::BTreeMap;
+
+    fn size(label: &str, n: usize, master_ks: f64, e50: f64, e_max: f64) -> SizeFit {
+        SizeFit {
+            label: label.into(),
+            size: 1.0,
+            tests_with_energy: n,
+            median_specific_energy: Some(60.0),
+            tavares: Some(TruncatedLogNormal {
+                e50,
+                sigma: 0.2,
+                e_max: Some(e_max),
+            }),
+            tavares_ks: Some(0.05),
+            master_ks: Some(master_ks),
+            t_n: BTreeMap::new(),
+            t_n_sem: BTreeMap::new(),
+            size_laws: Vec::new(),
+            cut_offs: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_rejected_master_curve_and_a_median_above_the_truncation_are_said() {
+        // 100 tests: the 5% critical distance is 0.136.
+        let sizes = [
+            size("D/D0=1", 100, 0.50, 140.0, 150.0),
+            size("D/D0=4", 100, 0.10, 192.7, 101.7),
+        ];
+        let w = fit_warnings(&sizes);
+        assert!(
+            w.contains("rejected at the 5% level") && w.contains("at 1 of 2 sizes (D/D0=1)"),
+            "{w}"
+        );
+        assert!(!w.contains("Tavares's law is rejected"), "{w}");
+        assert!(w.contains("exceeds E_max"), "{w}");
+        // Both laws within their critical distance and every E50 below its E_max: nothing to say.
+        let all = [size("D/D0=1", 100, 0.50, 140.0, 150.0)];
+        assert!(fit_warnings(&all).contains("at every one of the 1 sizes"));
+        let fine = [size("D/D0=1", 100, 0.10, 140.0, 150.0)];
+        assert_eq!(fit_warnings(&fine), "");
+    }
 }
