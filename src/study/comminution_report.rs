@@ -252,8 +252,8 @@ fn impact_figures(
     ])
 }
 
-/// Kolmogorov–Smirnov critical distance at the 5% level for `n` draws (the asymptotic
-/// `1.36/√n`, within 1% of the exact value from about 35 draws on).
+/// Kolmogorov–Smirnov critical distance at the 5% level for `n` draws: the asymptotic
+/// `1.36/√n` that the report's table quotes (a little above the exact value at small `n`).
 fn ks_critical_5pct(n: usize) -> f64 {
     1.36 / (n as f64).sqrt()
 }
@@ -531,9 +531,9 @@ mod tests {
         );
         assert!(!w.contains("Tavares's law is rejected"), "{w}");
         assert!(w.contains("exceeds E_max"), "{w}");
-        // Both laws within their critical distance and every E50 below its E_max: nothing to say.
         let all = [size("D/D0=1", 100, 0.50, 140.0, 150.0)];
         assert!(fit_warnings(&all).contains("at every one of the 1 sizes"));
+        // Both laws within their critical distance and every E50 below its E_max: nothing to say.
         let fine = [size("D/D0=1", 100, 0.10, 140.0, 150.0)];
         assert_eq!(fit_warnings(&fine), "");
     }
