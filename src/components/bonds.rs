@@ -63,9 +63,18 @@ impl Bonds {
         self.stiffness[b] = k;
         self.grid.k[self.grid.k_index[b] as usize] = if self.intact[b] { k as f32 } else { 0.0 };
     }
+    /// The other half of half-bond `b` of node `i`: the half of its neighbour that points back
+    /// at `i` (rows are sorted by neighbour, so a binary search finds it).
+    pub fn twin(&self, i: usize, b: usize) -> usize {
+        let j = self.neighbor[b] as usize;
+        let row = self.row(j);
+        let at = self.neighbor[row.clone()]
+            .binary_search(&(i as u32))
+            .expect("every bond is stored from both ends");
+        row.start + at
+    }
     /// Breaks half-bond `b` of node `i`, for good. The grid's entry, shared with the other half,
-    /// drops to zero at once: failure sees bitwise-equal stretches from both ends, so it breaks
-    /// the other half in the same step.
+    /// drops to zero at once; failure breaks the other half ([`Bonds::twin`]) in the same step.
     pub fn break_half(&mut self, i: usize, b: usize) {
         if self.intact[b] {
             self.intact[b] = false;

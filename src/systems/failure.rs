@@ -9,11 +9,11 @@ use crate::components::{Bonds, Material, Nodes};
 use crate::math::{Real, Vector};
 use crate::resources::{Clock, FailureStats};
 
-/// Breaks every intact half-bond with stretch above `s0`, scanning only the nodes whose
-/// `max_stretch` (from the force pass) exceeds it; returns how many bonds broke (each counted
-/// once). Both halves of a bond see bitwise-equal stretch, so they break in the same step.
+/// Breaks every intact bond with stretch above `s0`, both its halves at once, scanning only the
+/// nodes whose `max_stretch` (from the force pass: the largest stretch of a node's bonds to later
+/// nodes, so every bond is seen from its lower end) exceeds it; returns how many bonds broke.
 pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
-    let mut broken_halves = 0u64;
+    let mut broken = 0u64;
     // The force loop's max stretch may be computed in f32: scan a little below s0, then decide
     // in f64 from the positions.
     let filter = s0 * (1.0 - 1e-4);
@@ -26,18 +26,21 @@ pub fn break_bonds(pos: &[Vector], bonds: &mut Bonds, s0: Real) -> u64 {
             continue;
         }
         for b in bonds.row(i) {
-            if !bonds.intact[b] {
+            let j = bonds.neighbor[b] as usize;
+            if j < i || !bonds.intact[b] {
                 continue;
             }
-            let d = pos[bonds.neighbor[b] as usize] - pos[i];
+            let d = pos[j] - pos[i];
             // The same expression as the force pass, so the decision matches its stretch.
             if d.length() * bonds.class_inv_len[bonds.len_class[b] as usize] - 1.0 > s0 {
+                let twin = bonds.twin(i, b);
                 bonds.break_half(i, b);
-                broken_halves += 1;
+                bonds.break_half(j, twin);
+                broken += 1;
             }
         }
     }
-    broken_halves / 2
+    broken
 }
 
 /// Breaks the over-stretched bonds of every body and counts them.

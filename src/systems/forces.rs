@@ -135,8 +135,9 @@ impl Simd {
 }
 
 /// Sets `force[i] = Σ_j k_ij · s_ij · (x_j − x_i)/|x_j − x_i|` over the intact bonds of `i`, with
-/// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` (−∞ without
-/// intact bonds). The stiffness is read as `f32` (relative error 6e-8, far below every tolerance).
+/// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` of its bonds
+/// to later nodes, `j > i` (−∞ without any intact): every bond counts at its lower end, which is
+/// all that failure's scan needs ([`break_bonds`](super::failure::break_bonds)). The stiffness is read as `f32` (relative error 6e-8, far below every tolerance).
 ///
 /// The loop runs on the padded grid of [`StencilBonds`], which holds each bond once, at its lower
 /// cell: positions are copied into the grid; for each cell and each of the (positive) stencil
@@ -397,19 +398,12 @@ fn block_rows(r0: usize, block: usize, rows: usize, pad: usize) -> std::ops::Ran
     r0.max(pad)..(r0 + block).min(rows.saturating_sub(pad))
 }
 
-/// Subtracts a segment's bond forces from the neighbours' sums, and raises their max stretches:
-/// one contiguous loop each, apart from the loop that computed them, so that the compiler sees no
+/// Subtracts a segment's bond forces from the neighbours' sums: one contiguous loop each, apart from the loop that computed them, so that the compiler sees no
 /// loop-carried dependence (a slot's neighbour may lie in the same row).
 #[inline(always)]
 fn sub_from<T: Copy + SubAssign>(dst: &mut [T], src: &[T]) {
     for (d, &s) in dst.iter_mut().zip(src) {
         *d -= s;
-    }
-}
-#[inline(always)]
-fn max_into<T: Copy + PartialOrd>(dst: &mut [T], src: &[T]) {
-    for (d, &s) in dst.iter_mut().zip(src) {
-        *d = if s > *d { s } else { *d };
     }
 }
 
@@ -494,14 +488,13 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
     let sh = g.shape;
     let mut tx = [T::ZERO; SEGMENT];
     let mut ty = [T::ZERO; SEGMENT];
-    let mut ts = [T::ZERO; SEGMENT];
     for r in block_rows(r0, sh.block, sh.rows, sh.pad) {
         let (a, b) = (sh.row_span[r].0 as usize, sh.row_span[r].1 as usize);
         let mut lo = r * sh.width + a;
         let end = r * sh.width + b;
         while lo < end {
             let m = (end - lo).min(SEGMENT);
-            let (tx, ty, ts) = (&mut tx[..m], &mut ty[..m], &mut ts[..m]);
+            let (tx, ty) = (&mut tx[..m], &mut ty[..m]);
             let xc = &g.x[lo..lo + m];
             let yc = &g.y[lo..lo + m];
             let own = lo - base;
@@ -520,7 +513,6 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
                     let [bx, by, bs] = T::bond(slot, xc[q], yc[q], xn[q], yn[q], ks[q]);
                     tx[q] = bx;
                     ty[q] = by;
-                    ts[q] = bs;
                     fxo[q] += bx;
                     fyo[q] += by;
                     smo[q] = if bs > smo[q] { bs } else { smo[q] };
@@ -528,7 +520,6 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
                 let nb = j0 - base;
                 sub_from(&mut fx[nb..nb + m], tx);
                 sub_from(&mut fy[nb..nb + m], ty);
-                max_into(&mut sm[nb..nb + m], ts);
             }
             lo += m;
         }
@@ -559,7 +550,9 @@ pub fn bond_forces_csr(
                 let d = pos[bonds.neighbor[b] as usize] - xi;
                 let len = d.length();
                 let s = len * bonds.class_inv_len[bonds.len_class[b] as usize] - 1.0;
-                top = top.max(s);
+                if bonds.neighbor[b] as usize > i {
+                    top = top.max(s);
+                }
                 acc += d * (Real::from(bonds.stiffness[b] as f32) * s / len);
             }
             *f = acc;
