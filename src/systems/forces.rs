@@ -350,12 +350,22 @@ fn sweep<T: Lane, S: Fn(usize) -> T::Slot + Sync>(
         .zip(fy.par_chunks_mut(w).zip(sm.par_chunks_mut(w)))
         .enumerate()
         .for_each(|(r, (((xr, yr), fxr), (fyr, smr)))| {
-            for n in shape.row_nodes[r] as usize..shape.row_nodes[r + 1] as usize {
-                let c = shape.cell_of_node[n] as usize;
-                let q = c - r * w;
-                (xr[q], yr[q]) = coord(n, c);
-            }
             let (a, b) = (shape.row_span[r].0 as usize, shape.row_span[r].1 as usize);
+            let (n0, n1) = (shape.row_nodes[r] as usize, shape.row_nodes[r + 1] as usize);
+            if n1 - n0 == b - a {
+                // The row's nodes fill its span (a convex body's rows do): node `n0 + k` is in
+                // cell `a + k`, a contiguous copy the compiler vectorizes.
+                let c0 = r * w + a;
+                for (k, (xq, yq)) in xr[a..b].iter_mut().zip(&mut yr[a..b]).enumerate() {
+                    (*xq, *yq) = coord(n0 + k, c0 + k);
+                }
+            } else {
+                for n in n0..n1 {
+                    let c = shape.cell_of_node[n] as usize;
+                    let q = c - r * w;
+                    (xr[q], yr[q]) = coord(n, c);
+                }
+            }
             fxr[a..b].fill(T::ZERO);
             fyr[a..b].fill(T::ZERO);
             smr[a..b].fill(T::NEG_INFINITY);
