@@ -86,7 +86,7 @@ fn main() -> Result<()> {
     });
     let mut sim = Sim::from_scene(&scene)?;
     sim.run_steps(200);
-    let world = sim.world();
+    let world = &sim.world;
     let body = sim.body_entity();
     let e = world.entity(body);
     let mut nodes: Nodes = e.get::<Nodes>().context("nodes")?.clone();

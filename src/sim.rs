@@ -184,12 +184,6 @@ impl Sim {
         *self.world.resource::<Clock>()
     }
 
-    /// The world, read-only: every component and resource of the test (what benchmarks and
-    /// analyses read beyond [`Sim::body`]).
-    pub fn world(&self) -> &World {
-        &self.world
-    }
-
     /// The body's entity.
     pub fn body_entity(&self) -> Entity {
         self.body

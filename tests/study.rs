@@ -671,3 +671,36 @@ fn a_changed_study_is_refused_naming_what_changed() {
         "{message}"
     );
 }
+
+#[test]
+fn the_stop_axis_ends_the_same_run_sooner_with_the_same_peak() {
+    use perigrain::prelude::{Recorder, Sim};
+    let plan = tiny_with("DOverD0([1.0]), StopFraction([0.3, 0.8])", "")
+        .plan()
+        .unwrap();
+    assert_eq!(plan.points.len(), 2);
+    assert_eq!(plan.points[1].values[1].label(), "stop=0.8");
+    let key = |point| TestKey::Sample { point, sample: 0 };
+    let (early, late) = (plan.scene(key(1)), plan.scene(key(0)));
+    assert_eq!(early.stop.force_below_peak_fraction, Some(0.8));
+    // The same particle at both points (the seed does not depend on the stop).
+    assert_eq!(early.seed, late.seed);
+    let run = |scene| {
+        let mut sim = Sim::from_scene(scene).unwrap();
+        sim.run();
+        let r = sim.world.resource::<Recorder>();
+        (r.peak_force, sim.clock().step)
+    };
+    let ((peak_early, steps_early), (peak_late, steps_late)) = (run(&early), run(&late));
+    assert_eq!(peak_early.to_bits(), peak_late.to_bits());
+    assert!(steps_early < steps_late, "{steps_early} vs {steps_late}");
+    // A fraction outside (0, 1) is refused when the study is read, naming the field.
+    let text = std::fs::read_to_string(TINY).unwrap().replace(
+        "sweep: [DOverD0([0.2, 1.0, 4.0])],",
+        "sweep: [StopFraction([1.5])],",
+    );
+    let bad = Study::from_str(&text, |_| unreachable!("inline base"))
+        .unwrap_err()
+        .to_string();
+    assert!(bad.contains("force_below_peak_fraction"), "{bad}");
+}

@@ -134,6 +134,11 @@ pub enum Axis {
     /// count grows as `D²` and `D/D0` as `D`. What the `DOverD0` axis stands for when nothing but
     /// the defects sets a length.
     Diameter(Vec<f64>),
+    /// The end of test: the fraction of the peak force below which the force must fall, after
+    /// the peak, for the test to end (`stop.force_below_peak_fraction`). The trajectory up to the
+    /// end is the same, so the peak and everything before it are identical whatever the value;
+    /// what moves is the state the fragments are read from, and the steps.
+    StopFraction(Vec<f64>),
 }
 
 /// One value of one axis.
@@ -169,6 +174,8 @@ pub enum AxisValue {
     Friction(f64),
     /// Diameter (m).
     Diameter(f64),
+    /// End-of-test force fraction.
+    StopFraction(f64),
 }
 
 impl Axis {
@@ -207,6 +214,7 @@ impl Axis {
             Axis::HorizonFactor(_) => "horizon / dx",
             Axis::Friction(_) => "friction coefficient",
             Axis::Diameter(_) => "diameter (m)",
+            Axis::StopFraction(_) => "end of test, fraction of the peak",
         }
     }
     /// Its values.
@@ -229,6 +237,7 @@ impl Axis {
             Axis::HorizonFactor(v) => v.iter().map(|&x| AxisValue::HorizonFactor(x)).collect(),
             Axis::Friction(v) => v.iter().map(|&x| AxisValue::Friction(x)).collect(),
             Axis::Diameter(v) => v.iter().map(|&x| AxisValue::Diameter(x)).collect(),
+            Axis::StopFraction(v) => v.iter().map(|&x| AxisValue::StopFraction(x)).collect(),
         }
     }
     fn len(&self) -> usize {
@@ -250,7 +259,8 @@ impl AxisValue {
             | AxisValue::Horizon(x)
             | AxisValue::HorizonFactor(x)
             | AxisValue::Friction(x)
-            | AxisValue::Diameter(x) => x,
+            | AxisValue::Diameter(x)
+            | AxisValue::StopFraction(x) => x,
             AxisValue::Lattice(k) => match k {
                 LatticeKind::Square => 0.0,
                 LatticeKind::Triangular => 1.0,
@@ -278,6 +288,7 @@ impl AxisValue {
             AxisValue::HorizonFactor(x) => format!("m={x}"),
             AxisValue::Friction(x) => format!("mu={x}"),
             AxisValue::Diameter(x) => format!("D={x}"),
+            AxisValue::StopFraction(x) => format!("stop={x}"),
         }
     }
     /// Sets this value in `scene`.
@@ -331,6 +342,7 @@ impl AxisValue {
                 *factor = x;
             }
             AxisValue::Friction(x) => scene.contact.friction = x,
+            AxisValue::StopFraction(x) => scene.stop.force_below_peak_fraction = Some(x),
             AxisValue::Diameter(x) => {
                 let h = scene.body.horizon_factor() * scene.body.spacing();
                 let Body::Disk {
