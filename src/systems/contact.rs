@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use crate::components::{ContactLaw, ContactRadii, ContactSlip, Nodes, Plate, PlateForce};
 use crate::math::{Real, Vector};
 use crate::resources::Clock;
+use crate::systems::forces::Simd;
 
 /// Nodes per task of the contact pass; the partial sums of these fixed chunks are added in chunk
 /// order, so the reaction does not depend on the thread count.
@@ -99,7 +100,7 @@ pub fn plates_contact(
                     first,
                     dt,
                 };
-                contact_chunk(p, v, f, slip, law, r, group)
+                contact_chunk(p, v, f, slip, law, r, group, true)
             })
             .collect_into_vec(scratch);
         for (k, o) in out.iter_mut().enumerate() {
@@ -124,6 +125,10 @@ struct Slip<'a> {
     dt: Real,
 }
 
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a chunk's slices, the law, the plates, and whether quiet blocks may be skipped"
+)]
 fn contact_chunk(
     pos: &[Vector],
     vel: &[Vector],
@@ -132,9 +137,21 @@ fn contact_chunk(
     law: &ContactLaw,
     radii: Option<&[Real]>,
     plates: &[Plate],
+    skip_quiet: bool,
 ) -> [PlateForce; PLATES_PER_PASS] {
     let mut out = [PlateForce::default(); PLATES_PER_PASS];
+    let quiet = QuietBlocks::new(pos, radii, law.radius, &slip, plates, skip_quiet);
+    let mut skip_until = 0;
     for i in 0..pos.len() {
+        if i < skip_until {
+            continue;
+        }
+        if i % QUIET_BLOCK == 0 && quiet.is_quiet(i, slip.xi) {
+            // No node of the block touches a plate or holds a spring: the law has nothing to do
+            // for any of them (the loop below would leave each as it is).
+            skip_until = i + QUIET_BLOCK;
+            continue;
+        }
         let radius = radii.map_or(law.radius, |r| r[i]);
         let xi = &mut slip.xi[i * slip.stride + slip.first..];
         for ((plate, out), xi) in plates.iter().zip(&mut out).zip(xi.iter_mut()) {
@@ -161,6 +178,114 @@ fn contact_chunk(
         }
     }
     out
+}
+
+/// Nodes a [`QuietBlocks`] test covers at once (8 lanes of `f64` in AVX-512).
+const QUIET_BLOCK: usize = 8;
+
+/// Which blocks of [`QUIET_BLOCK`] nodes of a contact chunk the contact law has nothing to do
+/// for: no node touches a plate of the group (`δ <= 0` for every one, the test of the law's
+/// path, so a NaN overlap is not quiet) and none holds a spring on one. Tested on AVX-512 with
+/// the overlap computed term for term as [`Vector::dot`] does, for groups of one or two plates
+/// whose springs are the chunk's whole rows (one plate group); elsewhere no block is quiet and
+/// every node takes the law's path, so the skip changes no result, only the time.
+struct QuietBlocks<'a> {
+    pos: &'a [Vector],
+    radii: Option<&'a [Real]>,
+    radius: Real,
+    plates: &'a [Plate],
+    enabled: bool,
+}
+
+impl<'a> QuietBlocks<'a> {
+    fn new(
+        pos: &'a [Vector],
+        radii: Option<&'a [Real]>,
+        radius: Real,
+        slip: &Slip<'_>,
+        plates: &'a [Plate],
+        allowed: bool,
+    ) -> Self {
+        let enabled = allowed
+            && cfg!(target_arch = "x86_64")
+            && Simd::selected() == Simd::Avx512
+            && (plates.len() == 1 || plates.len() == 2)
+            && slip.stride == plates.len()
+            && slip.first == 0;
+        QuietBlocks {
+            pos,
+            radii,
+            radius,
+            plates,
+            enabled,
+        }
+    }
+
+    /// Whether the block starting at node `i` (a multiple of [`QUIET_BLOCK`]) is quiet, with
+    /// the chunk's springs `springs` as they stand before the block's nodes are visited.
+    fn is_quiet(&self, i: usize, springs: &[Real]) -> bool {
+        if !self.enabled || i + QUIET_BLOCK > self.pos.len() {
+            return false;
+        }
+        let p = self.plates.len();
+        let springs = &springs[i * p..(i + QUIET_BLOCK) * p];
+        let pos = &self.pos[i..i + QUIET_BLOCK];
+        let radii = self.radii.map(|r| &r[i..i + QUIET_BLOCK]);
+        // SAFETY: `enabled` holds only where `Simd::selected` chose AVX-512, which it does only
+        // where this CPU runs it.
+        #[cfg(target_arch = "x86_64")]
+        let quiet = unsafe { quiet_block_avx512(pos, radii, self.radius, springs, self.plates) };
+        #[cfg(not(target_arch = "x86_64"))]
+        let quiet = false;
+        quiet
+    }
+}
+
+/// [`QuietBlocks::is_quiet`] on 8 nodes: `pos` and `radii` (else `radius` for all) of 8 nodes,
+/// `springs` their `8·plates.len()` springs, node-major.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn quiet_block_avx512(
+    pos: &[Vector],
+    radii: Option<&[Real]>,
+    radius: Real,
+    springs: &[Real],
+    plates: &[Plate],
+) -> bool {
+    use std::arch::x86_64::*;
+    debug_assert!(pos.len() == QUIET_BLOCK && springs.len() == QUIET_BLOCK * plates.len());
+    // SAFETY: every load reads within the slices whose lengths are asserted above.
+    unsafe {
+        let p = pos.as_ptr().cast::<f64>();
+        let (lo, hi) = (_mm512_loadu_pd(p), _mm512_loadu_pd(p.add(8)));
+        // x0 y0 x1 y1 … x7 y7 → x0…x7 and y0…y7.
+        let x = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);
+        let y = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi);
+        let r = match radii {
+            Some(r) => _mm512_loadu_pd(r.as_ptr()),
+            None => _mm512_set1_pd(radius),
+        };
+        let mut hit: __mmask8 = 0;
+        for plate in plates {
+            let (n, q) = (plate.normal, plate.point);
+            let dx = _mm512_sub_pd(x, _mm512_set1_pd(q.x));
+            let dy = _mm512_sub_pd(y, _mm512_set1_pd(q.y));
+            let dot = _mm512_add_pd(
+                _mm512_mul_pd(dx, _mm512_set1_pd(n.x)),
+                _mm512_mul_pd(dy, _mm512_set1_pd(n.y)),
+            );
+            let overlap = _mm512_sub_pd(r, dot);
+            // `!(δ <= 0)`: true where δ > 0 or δ is NaN.
+            hit |= _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(overlap, _mm512_setzero_pd());
+        }
+        let s = springs.as_ptr();
+        for k in 0..plates.len() {
+            // `ξ != 0`: true where ξ is not zero or is NaN.
+            let v = _mm512_loadu_pd(s.add(8 * k));
+            hit |= _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(v, _mm512_setzero_pd());
+        }
+        hit == 0
+    }
 }
 
 /// The plates of a step in their query order, their copies for the kernel, and their reactions:
@@ -257,6 +382,58 @@ mod tests {
     use super::*;
 
     const DT: Real = 0.01;
+
+    #[test]
+    fn skipping_quiet_blocks_changes_nothing() {
+        // 70 nodes (8 whole blocks and a partial one) on a column from y = −1.2 to 1.2 between
+        // plates at y = ±1 facing in, some touching either plate, one with a NaN position, one
+        // off both plates still holding a spring (to be reset), with per-node radii or without.
+        let n = 70;
+        let plates = [
+            Plate::new(Vector::new(0.0, 1.0), Vector::new(0.0, -1.0)),
+            Plate::new(Vector::new(0.0, -1.0), Vector::new(0.0, 1.0)),
+        ];
+        let mut pos: Vec<Vector> = (0..n)
+            .map(|i| Vector::new(0.01 * i as Real, -1.2 + 2.4 * i as Real / (n - 1) as Real))
+            .collect();
+        pos[37] = Vector::new(Real::NAN, 0.0);
+        let vel: Vec<Vector> = (0..n)
+            .map(|i| Vector::new(0.1 * (i as Real).sin(), 0.0))
+            .collect();
+        let radii: Vec<Real> = (0..n).map(|i| 0.1 + 0.001 * i as Real).collect();
+        let mut slip0 = vec![0.0; 2 * n];
+        slip0[2 * 34 + 1] = 0.003;
+        for radii in [None, Some(&radii[..])] {
+            let run = |skip: bool| {
+                let mut force = vec![Vector::new(1.0, -2.0); n];
+                let mut slip = slip0.clone();
+                let s = Slip {
+                    xi: &mut slip,
+                    stride: 2,
+                    first: 0,
+                    dt: DT,
+                };
+                let out = contact_chunk(&pos, &vel, &mut force, s, &law(), radii, &plates, skip);
+                let bits: Vec<u64> = force
+                    .iter()
+                    .flat_map(|f| [f.x.to_bits(), f.y.to_bits()])
+                    .chain(slip.iter().map(|x| x.to_bits()))
+                    .chain(out.iter().flat_map(|o| {
+                        [
+                            o.normal.to_bits(),
+                            o.tangential.to_bits(),
+                            o.contacts.into(),
+                        ]
+                    }))
+                    .collect();
+                (bits, out[0].contacts + out[1].contacts, slip[2 * 34 + 1])
+            };
+            let (plain, contacts, reset) = run(false);
+            assert!(contacts > 4, "{contacts}");
+            assert_eq!(reset, 0.0);
+            assert!(run(true).0 == plain, "radii {:?}", radii.is_some());
+        }
+    }
 
     fn law() -> ContactLaw {
         ContactLaw {
