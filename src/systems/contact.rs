@@ -236,7 +236,10 @@ impl<'a> QuietBlocks<'a> {
         #[cfg(target_arch = "x86_64")]
         let quiet = unsafe { quiet_block_avx512(pos, radii, self.radius, springs, self.plates) };
         #[cfg(not(target_arch = "x86_64"))]
-        let quiet = false;
+        let quiet = {
+            let _ = (pos, radii, springs);
+            false
+        };
         quiet
     }
 }
@@ -253,8 +256,13 @@ fn quiet_block_avx512(
     plates: &[Plate],
 ) -> bool {
     use std::arch::x86_64::*;
-    debug_assert!(pos.len() == QUIET_BLOCK && springs.len() == QUIET_BLOCK * plates.len());
-    // SAFETY: every load reads within the slices whose lengths are asserted above.
+    assert!(
+        pos.len() == QUIET_BLOCK
+            && springs.len() == QUIET_BLOCK * plates.len()
+            && radii.is_none_or(|r| r.len() == QUIET_BLOCK)
+    );
+    // SAFETY: every load reads within the slices whose lengths are asserted above: 16 `f64` of
+    // the 8 positions, 8 radii, 8 springs of each plate.
     unsafe {
         let p = pos.as_ptr().cast::<f64>();
         let (lo, hi) = (_mm512_loadu_pd(p), _mm512_loadu_pd(p.add(8)));

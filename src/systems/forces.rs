@@ -137,7 +137,8 @@ impl Simd {
 /// Sets `force[i] = Σ_j k_ij · s_ij · (x_j − x_i)/|x_j − x_i|` over the intact bonds of `i`, with
 /// `s_ij = |x_j − x_i| · (1/|ξ_ij|) − 1`, and `max_stretch[i]` to the largest `s_ij` of its bonds
 /// to later nodes, `j > i` (−∞ without any intact): every bond counts at its lower end, which is
-/// all that failure's scan needs ([`break_bonds`](super::failure::break_bonds)). The stiffness is read as `f32` (relative error 6e-8, far below every tolerance).
+/// all that failure's scan needs ([`break_bonds`](super::failure::break_bonds)). The stiffness
+/// is read as `f32` (relative error 6e-8, far below every tolerance).
 ///
 /// The loop runs on the padded grid of [`StencilBonds`], which holds each bond once, at its lower
 /// cell: positions are copied into the grid; for each cell and each of the (positive) stencil
@@ -408,8 +409,9 @@ fn block_rows(r0: usize, block: usize, rows: usize, pad: usize) -> std::ops::Ran
     r0.max(pad)..(r0 + block).min(rows.saturating_sub(pad))
 }
 
-/// Subtracts a segment's bond forces from the neighbours' sums: one contiguous loop each, apart from the loop that computed them, so that the compiler sees no
-/// loop-carried dependence (a slot's neighbour may lie in the same row).
+/// Subtracts a segment's bond forces from the neighbours' sums: one contiguous loop each, apart
+/// from the loop that computed them, so that the compiler sees no loop-carried dependence (a
+/// slot's neighbour may lie in the same row).
 #[inline(always)]
 fn sub_from<T: Copy + SubAssign>(dst: &mut [T], src: &[T]) {
     for (d, &s) in dst.iter_mut().zip(src) {
