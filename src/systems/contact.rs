@@ -140,13 +140,22 @@ fn contact_chunk(
     skip_quiet: bool,
 ) -> [PlateForce; PLATES_PER_PASS] {
     let mut out = [PlateForce::default(); PLATES_PER_PASS];
-    let quiet = QuietBlocks::new(pos, radii, law.radius, &slip, plates, skip_quiet);
+    // The skip needs AVX-512 and one group of one or two plates holding the springs' whole rows.
+    let simd = Simd::selected();
+    let skip = skip_quiet
+        && simd == Simd::Avx512
+        && (1..=2).contains(&plates.len())
+        && slip.stride == plates.len()
+        && slip.first == 0;
     let mut skip_until = 0;
     for i in 0..pos.len() {
         if i < skip_until {
             continue;
         }
-        if i % QUIET_BLOCK == 0 && quiet.is_quiet(i, slip.xi) {
+        if skip
+            && i % QUIET_BLOCK == 0
+            && block_is_quiet(simd, i, pos, radii, law.radius, slip.xi, plates)
+        {
             // No node of the block touches a plate or holds a spring: the law has nothing to do
             // for any of them (the loop below would leave each as it is).
             skip_until = i + QUIET_BLOCK;
@@ -180,71 +189,42 @@ fn contact_chunk(
     out
 }
 
-/// Nodes a [`QuietBlocks`] test covers at once (8 lanes of `f64` in AVX-512).
+/// Nodes a [`block_is_quiet`] test covers at once (8 lanes of `f64` in AVX-512).
 const QUIET_BLOCK: usize = 8;
 
-/// Which blocks of [`QUIET_BLOCK`] nodes of a contact chunk the contact law has nothing to do
-/// for: no node touches a plate of the group (`δ <= 0` for every one, the test of the law's
-/// path, so a NaN overlap is not quiet) and none holds a spring on one. Tested on AVX-512 with
-/// the overlap computed term for term as [`Vector::dot`] does, for groups of one or two plates
-/// whose springs are the chunk's whole rows (one plate group); elsewhere no block is quiet and
-/// every node takes the law's path, so the skip changes no result, only the time.
-struct QuietBlocks<'a> {
-    pos: &'a [Vector],
-    radii: Option<&'a [Real]>,
+/// Whether the block of [`QUIET_BLOCK`] nodes from node `i` of a contact chunk is quiet: no
+/// node touches a plate (`δ <= 0` for every one, the test of the law's path, so a NaN overlap is
+/// not quiet) and none holds a spring on one (`springs`: the chunk's, node-major, one per plate,
+/// as they stand before the block's nodes are visited). Tested on AVX-512, with the overlap
+/// computed term for term as [`Vector::dot`] does; on the other paths, and for a partial block,
+/// no block is quiet, so every node takes the law's path: the skip changes no result, only the
+/// time. `simd` must be a path this CPU runs ([`Simd::selected`]).
+fn block_is_quiet(
+    simd: Simd,
+    i: usize,
+    pos: &[Vector],
+    radii: Option<&[Real]>,
     radius: Real,
-    plates: &'a [Plate],
-    enabled: bool,
-}
-
-impl<'a> QuietBlocks<'a> {
-    fn new(
-        pos: &'a [Vector],
-        radii: Option<&'a [Real]>,
-        radius: Real,
-        slip: &Slip<'_>,
-        plates: &'a [Plate],
-        allowed: bool,
-    ) -> Self {
-        let enabled = allowed
-            && cfg!(target_arch = "x86_64")
-            && Simd::selected() == Simd::Avx512
-            && (plates.len() == 1 || plates.len() == 2)
-            && slip.stride == plates.len()
-            && slip.first == 0;
-        QuietBlocks {
-            pos,
-            radii,
-            radius,
-            plates,
-            enabled,
-        }
+    springs: &[Real],
+    plates: &[Plate],
+) -> bool {
+    if i + QUIET_BLOCK > pos.len() {
+        return false;
     }
-
-    /// Whether the block starting at node `i` (a multiple of [`QUIET_BLOCK`]) is quiet, with
-    /// the chunk's springs `springs` as they stand before the block's nodes are visited.
-    fn is_quiet(&self, i: usize, springs: &[Real]) -> bool {
-        if !self.enabled || i + QUIET_BLOCK > self.pos.len() {
-            return false;
-        }
-        let p = self.plates.len();
-        let springs = &springs[i * p..(i + QUIET_BLOCK) * p];
-        let pos = &self.pos[i..i + QUIET_BLOCK];
-        let radii = self.radii.map(|r| &r[i..i + QUIET_BLOCK]);
-        // SAFETY: `enabled` holds only where `Simd::selected` chose AVX-512, which it does only
-        // where this CPU runs it.
+    let p = plates.len();
+    let springs = &springs[i * p..(i + QUIET_BLOCK) * p];
+    let pos = &pos[i..i + QUIET_BLOCK];
+    let radii = radii.map(|r| &r[i..i + QUIET_BLOCK]);
+    match simd {
+        // SAFETY: the caller passes a path this CPU runs, the one precondition of calling a
+        // function compiled for its features.
         #[cfg(target_arch = "x86_64")]
-        let quiet = unsafe { quiet_block_avx512(pos, radii, self.radius, springs, self.plates) };
-        #[cfg(not(target_arch = "x86_64"))]
-        let quiet = {
-            let _ = (pos, radii, springs);
-            false
-        };
-        quiet
+        Simd::Avx512 => unsafe { quiet_block_avx512(pos, radii, radius, springs, plates) },
+        _ => false,
     }
 }
 
-/// [`QuietBlocks::is_quiet`] on 8 nodes: `pos` and `radii` (else `radius` for all) of 8 nodes,
+/// [`block_is_quiet`] on 8 nodes: `pos` and `radii` (else `radius` for all) of 8 nodes,
 /// `springs` their `8·plates.len()` springs, node-major.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
@@ -440,6 +420,14 @@ mod tests {
             assert!(contacts > 4, "{contacts}");
             assert_eq!(reset, 0.0);
             assert!(run(true).0 == plain, "radii {:?}", radii.is_some());
+            // Where the skip runs, it skips: the middle blocks are quiet, the one holding the
+            // NaN position and the spring (nodes 32–39) is not, nor the partial last block.
+            if Simd::selected() == Simd::Avx512 {
+                let quiet =
+                    |i| block_is_quiet(Simd::Avx512, i, &pos, radii, law().radius, &slip0, &plates);
+                assert!(quiet(24) && quiet(40));
+                assert!(!quiet(32) && !quiet(64) && !quiet(0));
+            }
         }
     }
 
