@@ -128,7 +128,7 @@ const CASES: &[Case] = &[
     // Ranges.
     range(
         "wrong_version.ron",
-        &["`version`", "versions 1 to 3, got 4"],
+        &["`version`", "versions 1 to 4, got 5"],
     ),
     range(
         "horizon_given_twice.ron",

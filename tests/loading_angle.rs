@@ -113,8 +113,8 @@ fn the_uniform_law_draws_what_the_population_drew_before_it() {
         "{text}"
     );
     // Folders this format wrote (older ones hold the fields of their day and are compared
-    // after migration); docs/study-256 is resumed from its `study.ron`.
-    for dir in ["docs/study-quick", "docs/study-256"] {
+    // after migration); docs/study-256 is resumed from its `study.ron`, the `-h3` ones rerun from theirs.
+    for dir in ["docs/study-quick-h3", "docs/study-256-h3", "docs/study-256"] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(dir)
             .join("study.ron");

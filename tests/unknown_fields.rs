@@ -97,7 +97,7 @@ fn scenes() -> Vec<Scene> {
         height: 0.005,
         spacing: 0.0005,
         lattice: Some(scene::LatticeKind::Triangular),
-        horizon_factor: 3.015,
+        horizon_factor: Some(3.015),
         horizon: None,
     };
     tension.loading = Loading::Tension(TensionSpec {

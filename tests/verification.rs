@@ -224,14 +224,17 @@ fn suite_runs_a_selection_and_tabulates_it() {
 fn the_triangular_lattice_has_the_same_moduli_along_every_direction_and_the_square_one_does_not() {
     // The engine's bonds and virial stress under uniform strains of a turned disk: E and ν along
     // the loading axis. The triangular family is isotropic (to the linearization, 1e-6, and the
-    // rounding of the mean over interior nodes); the square one is cubic, E varying by several
-    // percent between its axis and its diagonal.
+    // rounding of the mean over interior nodes) at any horizon; the square one is cubic, E
+    // varying by several percent between its axis and its diagonal at the reference study's
+    // 3.015 spacings (1.3% at the default 4.015).
     let mut s = elastic::tension_scene(Mode::Quick);
-    for (lattice, isotropic) in [
-        (LatticeKind::Triangular, true),
-        (LatticeKind::Square, false),
+    for (lattice, horizon_factor, isotropic) in [
+        (LatticeKind::Triangular, 4.015, true),
+        (LatticeKind::Triangular, 3.015, true),
+        (LatticeKind::Square, 3.015, false),
     ] {
         *s.body.lattice_mut() = Some(lattice);
+        *s.body.horizon_fields_mut().1 = Some(horizon_factor);
         let m: Vec<(f64, f64)> = elastic::DIRECTIONS
             .iter()
             .map(|&a| elastic::directional_moduli(&s, a))

@@ -128,7 +128,7 @@ mod tests {
             horizon_factor: h, ..
         } = &mut scene.body
         {
-            *h = horizon_factor;
+            *h = Some(horizon_factor);
         }
         scene
     }

@@ -72,7 +72,10 @@ pub fn ron_options() -> ron::Options {
 
 impl Scene {
     /// Reads an older format as it was meant: a version-1 body without a lattice is on the
-    /// square grid (the only one version 1 had).
+    /// square grid (the only one version 1 had), a version-2 material without edge weights has
+    /// full cells, a body of version 3 or older without a horizon has 3.015 spacings. Writes
+    /// the horizon factor out where the body gives no horizon in metres, so a scene's
+    /// serialization names its discretization.
     pub fn migrate(&mut self) {
         if self.version == 1 {
             self.body
@@ -83,6 +86,20 @@ impl Scene {
             self.material
                 .edge_weights
                 .get_or_insert(super::EdgeWeights::Full);
+        }
+        let old = self.version <= 3;
+        let (horizon, factor) = self.body.horizon_fields_mut();
+        if horizon.is_some() {
+            // Versions up to 3 wrote the default factor out beside a horizon in metres.
+            if old && *factor == Some(super::OLD_HORIZON_FACTOR) {
+                *factor = None;
+            }
+        } else {
+            factor.get_or_insert(if old {
+                super::OLD_HORIZON_FACTOR
+            } else {
+                super::DEFAULT_HORIZON_FACTOR
+            });
         }
     }
 }

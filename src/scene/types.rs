@@ -16,16 +16,17 @@ pub use crate::loading::tension::TensionSpec;
 
 /// The current scene format version. Version 2 made the triangular lattice the default of a
 /// body that names none, version 3 the partial-area weights ([`EdgeWeights::PartialArea`]) of a
-/// material that names none; an older scene keeps the discretization it was written for
+/// material that names none, version 4 the horizon of 4.015 spacings ([`DEFAULT_HORIZON_FACTOR`])
+/// of a body that gives none; an older scene keeps the discretization it was written for
 /// ([`Scene::migrate`]), so it gives the results it gave.
-pub const SCENE_VERSION: u32 = 3;
+pub const SCENE_VERSION: u32 = 4;
 
 /// One test: a body, its material and defects, how it is loaded and when it ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Format version: [`SCENE_VERSION`], 2 (read with full-cell weights where the material
-    /// names none) or 1 (read, besides, as a square-grid body where the body names no lattice).
+    /// Format version: [`SCENE_VERSION`], 3 (read with a horizon of 3.015 spacings where the
+    /// body gives none), 2 (besides, with full-cell weights where the material names none) or 1 (read, besides, as a square-grid body where the body names no lattice).
     pub version: u32,
     /// Name used for the output folder (`out/<name>`).
     #[serde(default = "default_name")]
@@ -95,10 +96,16 @@ pub enum Body {
         /// study's grid). A version-1 scene without it is on the `Square` grid.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         lattice: Option<LatticeKind>,
-        /// Horizon `h` in units of the spacing `dx` (default 3.015: 28 bonds per interior node
-        /// on the square lattice, 30 on the triangular one).
-        #[serde(default = "default_horizon_factor")]
-        horizon_factor: f64,
+        /// Horizon `h` in units of the spacing `dx`. Default [`DEFAULT_HORIZON_FACTOR`] (4.015:
+        /// 60 bonds per interior node on the triangular lattice with partial areas) in a
+        /// version-4 scene, [`OLD_HORIZON_FACTOR`] (3.015) in the versions before it; none where
+        /// `horizon` gives it in metres.
+        #[serde(
+            default,
+            skip_serializing_if = "Option::is_none",
+            serialize_with = "bare"
+        )]
+        horizon_factor: Option<f64>,
         /// Horizon `h` in metres, instead of `horizon_factor`: fixes the material's length
         /// scale whatever the resolution, so refining the grid at a fixed horizon
         /// (m-convergence) is a `nodes_per_diameter` sweep. Default `None`: `horizon_factor·dx`.
@@ -127,20 +134,35 @@ pub enum Body {
         /// The lattice (default as for a disk).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         lattice: Option<LatticeKind>,
-        /// Horizon `h` in units of the spacing (default 3.015).
-        #[serde(default = "default_horizon_factor")]
-        horizon_factor: f64,
+        /// Horizon `h` in units of the spacing (default as for a disk).
+        #[serde(
+            default,
+            skip_serializing_if = "Option::is_none",
+            serialize_with = "bare"
+        )]
+        horizon_factor: Option<f64>,
         /// Horizon in metres, instead of `horizon_factor` (default `None`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         horizon: Option<f64>,
     },
 }
 
-/// The horizon factor a body gets without one: 3.015 spacings.
-pub const DEFAULT_HORIZON_FACTOR: f64 = 3.015;
+/// The horizon factor a version-4 body gets without one: 4.015 spacings, the smallest ratio
+/// measured at which the strength does not depend on the lattice's orientation to within 2%
+/// (docs/LATTICE.md § A larger horizon ratio).
+pub const DEFAULT_HORIZON_FACTOR: f64 = 4.015;
 
-fn default_horizon_factor() -> f64 {
-    DEFAULT_HORIZON_FACTOR
+/// The horizon factor of a body that names none in a scene of version 1 to 3: 3.015 spacings,
+/// the reference study's.
+pub const OLD_HORIZON_FACTOR: f64 = 3.015;
+
+/// Writes a present optional number as the number itself (`horizon_factor: 4.015`, what scenes
+/// and older `study.ron` files hold; read back as `Some` under implicit `Some`).
+fn bare<S: serde::Serializer>(value: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match value {
+        Some(v) => s.serialize_f64(*v),
+        None => s.serialize_none(),
+    }
 }
 
 impl Body {
@@ -158,10 +180,12 @@ impl Body {
     /// The horizon factor `h / dx`: the given factor, or the horizon in metres over the spacing.
     pub fn horizon_factor(&self) -> f64 {
         let (horizon, factor) = self.horizon_fields();
-        horizon.map_or(factor, |h| h / self.spacing())
+        horizon.map_or(factor.unwrap_or(DEFAULT_HORIZON_FACTOR), |h| {
+            h / self.spacing()
+        })
     }
     /// The horizon as given: `(horizon in metres, horizon_factor)`.
-    pub fn horizon_fields(&self) -> (Option<f64>, f64) {
+    pub fn horizon_fields(&self) -> (Option<f64>, Option<f64>) {
         match self {
             Body::Disk {
                 horizon_factor,
@@ -176,7 +200,7 @@ impl Body {
         }
     }
     /// The horizon fields, to set them.
-    pub fn horizon_fields_mut(&mut self) -> (&mut Option<f64>, &mut f64) {
+    pub fn horizon_fields_mut(&mut self) -> (&mut Option<f64>, &mut Option<f64>) {
         match self {
             Body::Disk {
                 horizon_factor,

@@ -287,9 +287,7 @@ impl Scene {
         if let Some(h) = given_factor.0 {
             positive("body.horizon", h)?;
         }
-        if let (Some(_), f) = given_factor
-            && f != super::DEFAULT_HORIZON_FACTOR
-        {
+        if let (Some(_), Some(f)) = given_factor {
             return Err(bad(
                 "body.horizon",
                 format!(

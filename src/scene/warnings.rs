@@ -149,11 +149,11 @@ mod tests {
             assert_eq!(of(&s), Vec::<String>::new(), "{}", s.name);
         }
         // The impact scene's 64 nodes per diameter do not resolve the reference defects
-        // (0.35 mm = 2.25 dx, 0.75 h): that warning is its only one.
+        // (0.35 mm = 2.27 dx, 0.57 h at 4.015 dx): that warning is its only one.
         let s = crate::scene::from_str(include_str!("../../scenes/impact.ron")).unwrap();
         let w = of(&s);
         assert!(
-            w.len() == 1 && w[0].starts_with("95 of 97 defects are shorter than the horizon"),
+            w.len() == 1 && w[0].starts_with("97 of 97 defects are shorter than the horizon"),
             "{w:?}"
         );
     }
@@ -167,7 +167,7 @@ mod tests {
         let w = of(&s);
         assert!(
             w.len() == 1
-                && w[0].starts_with("`output.movie: Some(10)` makes about 8")
+                && w[0].starts_with("`output.movie: Some(10)` makes about 5")
                 && w[0].contains("the estimated test length"),
             "{w:?}"
         );
@@ -193,7 +193,7 @@ mod tests {
             diameter: 10.0,
             nodes_per_diameter: 32,
             lattice: None,
-            horizon_factor: 3.015,
+            horizon_factor: Some(3.015),
             horizon: None,
             grid_rotation: 0.0,
         };
@@ -208,7 +208,7 @@ mod tests {
             diameter: 1.0,
             nodes_per_diameter: 32,
             lattice: None,
-            horizon_factor: 3.015,
+            horizon_factor: Some(3.015),
             horizon: None,
             grid_rotation: 0.0,
         };

@@ -1032,14 +1032,14 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
     let base = study.base_scene();
     let mut s = String::new();
     let _ = writeln!(s, "# Study `{}`\n", study.name);
-    let (diameter, nodes_per_diameter, horizon_factor) = match base.body {
+    let horizon_factor = base.body.horizon_factor();
+    let (diameter, nodes_per_diameter) = match base.body {
         crate::scene::Body::Disk {
             diameter,
             nodes_per_diameter,
-            horizon_factor,
             ..
-        } => (diameter, nodes_per_diameter, horizon_factor),
-        _ => (base.body.size(), 0, base.body.horizon_factor()),
+        } => (diameter, nodes_per_diameter),
+        _ => (base.body.size(), 0),
     };
     let _ = writeln!(
         s,

@@ -334,12 +334,12 @@ impl AxisValue {
             AxisValue::Horizon(x) => {
                 let (horizon, factor) = scene.body.horizon_fields_mut();
                 *horizon = Some(x);
-                *factor = crate::scene::DEFAULT_HORIZON_FACTOR;
+                *factor = None;
             }
             AxisValue::HorizonFactor(x) => {
                 let (horizon, factor) = scene.body.horizon_fields_mut();
                 *horizon = None;
-                *factor = x;
+                *factor = Some(x);
             }
             AxisValue::Friction(x) => scene.contact.friction = x,
             AxisValue::StopFraction(x) => scene.stop.force_below_peak_fraction = Some(x),
@@ -365,7 +365,7 @@ impl AxisValue {
                 *diameter = x;
                 *nodes_per_diameter = n as u32;
                 *horizon = Some(h);
-                *horizon_factor = crate::scene::DEFAULT_HORIZON_FACTOR;
+                *horizon_factor = None;
                 if let Defects::Random { d_over_d0, .. } = &mut scene.defects {
                     *d_over_d0 *= ratio;
                 }

@@ -134,7 +134,7 @@ pub fn directional_moduli(s: &Scene, degrees: Real) -> (Real, Real) {
         diameter: 64.0 * spacing,
         nodes_per_diameter: 64,
         lattice: Some(s.body.lattice()),
-        horizon_factor: s.body.horizon_factor(),
+        horizon_factor: Some(s.body.horizon_factor()),
         horizon: None,
         grid_rotation: degrees,
     };
