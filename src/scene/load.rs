@@ -103,3 +103,64 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::from_str;
+    use crate::scene::{DEFAULT_HORIZON_FACTOR, OLD_HORIZON_FACTOR, Scene, SceneError};
+
+    fn scene(version: u32, horizon: &str) -> Result<Scene, SceneError> {
+        from_str(&format!(
+            "Scene(version: {version}, body: Disk(diameter: 0.01, nodes_per_diameter: 32{horizon}), \
+             material: (youngs_modulus: 70e9, density: 2500.0, fracture: Energy(5.9)), \
+             loading: Brazilian(plate_speed: 1.0))"
+        ))
+    }
+
+    fn text(s: &Scene) -> String {
+        ron::ser::to_string(s).unwrap()
+    }
+
+    #[test]
+    fn a_body_without_a_horizon_has_the_one_of_its_scene_version() {
+        for (version, factor) in [
+            (1, OLD_HORIZON_FACTOR),
+            (2, OLD_HORIZON_FACTOR),
+            (3, OLD_HORIZON_FACTOR),
+            (4, DEFAULT_HORIZON_FACTOR),
+        ] {
+            let s = scene(version, "").unwrap();
+            assert_eq!(s.body.horizon_factor(), factor, "version {version}");
+            // Written out, so the scene's text names its discretization whatever the version.
+            assert!(
+                text(&s).contains(&format!("horizon_factor:{factor}")),
+                "{}",
+                text(&s)
+            );
+        }
+        assert_eq!(
+            scene(3, ", horizon_factor: 4.015").unwrap().body.horizon_factor(),
+            4.015
+        );
+    }
+
+    #[test]
+    fn a_horizon_in_metres_leaves_no_factor_and_both_are_refused() {
+        let h = 1.5e-3;
+        for version in [3, 4] {
+            let s = scene(version, &format!(", horizon: {h}")).unwrap();
+            assert_eq!(s.body.horizon_fields(), (Some(h), None), "version {version}");
+            assert!((s.body.horizon_factor() - h / (0.01 / 32.0)).abs() < 1e-12);
+            assert!(!text(&s).contains("horizon_factor"), "{}", text(&s));
+        }
+        // Versions up to 3 wrote their default factor beside a horizon in metres.
+        let old = scene(3, &format!(", horizon_factor: 3.015, horizon: {h}")).unwrap();
+        assert_eq!(old.body.horizon_fields(), (Some(h), None));
+        for (version, factor) in [(3, 4.0), (4, 3.015), (4, 4.015)] {
+            let e = scene(version, &format!(", horizon_factor: {factor}, horizon: {h}"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("not both"), "version {version}, {factor}: {e}");
+        }
+    }
+}
