@@ -139,7 +139,10 @@ mod tests {
             );
         }
         assert_eq!(
-            scene(3, ", horizon_factor: 4.015").unwrap().body.horizon_factor(),
+            scene(3, ", horizon_factor: 4.015")
+                .unwrap()
+                .body
+                .horizon_factor(),
             4.015
         );
     }
@@ -149,7 +152,11 @@ mod tests {
         let h = 1.5e-3;
         for version in [3, 4] {
             let s = scene(version, &format!(", horizon: {h}")).unwrap();
-            assert_eq!(s.body.horizon_fields(), (Some(h), None), "version {version}");
+            assert_eq!(
+                s.body.horizon_fields(),
+                (Some(h), None),
+                "version {version}"
+            );
             assert!((s.body.horizon_factor() - h / (0.01 / 32.0)).abs() < 1e-12);
             assert!(!text(&s).contains("horizon_factor"), "{}", text(&s));
         }
@@ -157,9 +164,12 @@ mod tests {
         let old = scene(3, &format!(", horizon_factor: 3.015, horizon: {h}")).unwrap();
         assert_eq!(old.body.horizon_fields(), (Some(h), None));
         for (version, factor) in [(3, 4.0), (4, 3.015), (4, 4.015)] {
-            let e = scene(version, &format!(", horizon_factor: {factor}, horizon: {h}"))
-                .unwrap_err()
-                .to_string();
+            let e = scene(
+                version,
+                &format!(", horizon_factor: {factor}, horizon: {h}"),
+            )
+            .unwrap_err()
+            .to_string();
             assert!(e.contains("not both"), "version {version}, {factor}: {e}");
         }
     }
