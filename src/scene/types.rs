@@ -26,7 +26,8 @@ pub const SCENE_VERSION: u32 = 4;
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Format version: [`SCENE_VERSION`], 3 (read with a horizon of 3.015 spacings where the
-    /// body gives none), 2 (besides, with full-cell weights where the material names none) or 1 (read, besides, as a square-grid body where the body names no lattice).
+    /// body gives none), 2 (besides, with full-cell weights where the material names none) or 1
+    /// (besides, as a square-grid body where the body names no lattice).
     pub version: u32,
     /// Name used for the output folder (`out/<name>`).
     #[serde(default = "default_name")]
