@@ -28,7 +28,7 @@ impl CubicLattice {
     }
 
     /// The nodes of one conventional cube, in units of its edge.
-    fn basis(self) -> &'static [[f64; 3]] {
+    pub(crate) fn basis(self) -> &'static [[f64; 3]] {
         match self {
             Self::Simple => &[[0.0, 0.0, 0.0]],
             Self::BodyCentred => &[[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]],

@@ -1,16 +1,31 @@
-//! Groundwork of the three-dimensional engine: the cubic lattices a sphere can be cut from, the
-//! elastic and fracture measures of a bond family on any lattice (2D or 3D, so that the choice of
-//! the 3D lattice is made the way the 2D one was), and the geometry of penny-shaped microcracks.
+//! The three-dimensional engine's groundwork and physics core: the cubic lattices a sphere can
+//! be cut from, the elastic and fracture measures of a bond family on any lattice (2D or 3D, so
+//! that the choice of the 3D lattice is made the way the 2D one was), the geometry of
+//! penny-shaped microcracks, and the 3D PMB material, bodies (a sphere and a box), force loop,
+//! bond failure and velocity-Verlet step.
 //!
-//! Nothing here is scheduled yet: the engine's nodes, kernels and loadings are 2D. These are the
-//! parts whose correctness does not depend on how the engine becomes dimension-generic, each
-//! tested on its own (`tests/lattice_family.rs`, `tests/penny.rs`); `docs/LATTICE.md` § A lattice
-//! for 3D has the measured table.
+//! Nothing here is scheduled yet: the engine's systems, loadings and outputs are 2D. These are
+//! the parts whose correctness does not depend on how the engine becomes dimension-generic, each
+//! tested on its own (`tests/lattice_family.rs`, `tests/penny.rs`, `tests/dim3_core.rs`);
+//! `docs/LATTICE.md` § A lattice for 3D has the measured table and `docs/DIM3.md` the physics
+//! core's checks.
 
+pub mod body;
+pub mod bonds;
+pub mod energy;
 pub mod family;
+pub mod forces;
 pub mod lattice;
+pub mod material;
 pub mod penny;
+pub mod step;
 
+pub use body::{Body, BoxSpec, Nodes, SphereSpec};
+pub use bonds::Bonds;
+pub use energy::{kinetic_energy, strain_energy, strain_energy_density, virial_stress};
 pub use family::{FamilyMeasures, cubic_members, measure_family, planar_members};
+pub use forces::bond_forces;
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
+pub use material::{Material, POISSON_RATIO};
 pub use penny::{Penny, sample_pennies, segment_crosses_penny};
+pub use step::{Integrator, break_bonds, silling_askari_time_step};

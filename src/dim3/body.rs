@@ -1,0 +1,349 @@
+//! 3D bodies cut from a cubic lattice: a sphere (the particle, in any orientation) and an
+//! axis-aligned box (for verification, optionally periodic), each as structure-of-arrays nodes
+//! with the CSR bonds of the lattice's partial-volume family.
+
+use glam::{DQuat, DVec3};
+
+use super::bonds::{BondPlan, Bonds, Site};
+use super::forces::bond_forces;
+use super::lattice::{CubicLattice, VolumeWeights, cubic_family};
+use super::material::Material;
+use super::penny::{Penny, segment_crosses_penny};
+
+/// A body's nodes, one entry per node in each array.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Nodes {
+    /// Reference positions (m).
+    pub reference: Vec<DVec3>,
+    /// Displacements from the reference (m); a node is at `reference + displacement`.
+    pub displacement: Vec<DVec3>,
+    /// Velocities (m/s).
+    pub velocity: Vec<DVec3>,
+    /// The bond forces at the current displacements (N), as [`Body::update_forces`] left them.
+    pub force: Vec<DVec3>,
+    /// The largest stretch of each node's intact bonds at the current displacements
+    /// (`−∞` with none).
+    pub max_stretch: Vec<f64>,
+    /// Volumes `dx³` (m³).
+    pub volume: Vec<f64>,
+    /// Masses `ρ·dx³` (kg).
+    pub mass: Vec<f64>,
+}
+
+impl Nodes {
+    fn at_rest(reference: Vec<DVec3>, volume: f64, mass: f64) -> Nodes {
+        let n = reference.len();
+        Nodes {
+            reference,
+            displacement: vec![DVec3::ZERO; n],
+            velocity: vec![DVec3::ZERO; n],
+            force: vec![DVec3::ZERO; n],
+            max_stretch: vec![0.0; n],
+            volume: vec![volume; n],
+            mass: vec![mass; n],
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.reference.len()
+    }
+
+    /// Whether the body has no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.reference.is_empty()
+    }
+
+    /// Node `i`'s current position (m).
+    pub fn position(&self, i: usize) -> DVec3 {
+        self.reference[i] + self.displacement[i]
+    }
+}
+
+/// A body: its nodes, its bonds, and the constants they were made with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub nodes: Nodes,
+    pub bonds: Bonds,
+    pub material: Material,
+    pub lattice: CubicLattice,
+    /// The lattice spacing `dx` (m): one node per `dx³`.
+    pub spacing: f64,
+    /// The horizon `h` (m).
+    pub horizon: f64,
+    /// The micromodulus `c` (N/m⁶).
+    pub micromodulus: f64,
+    /// The critical stretch `s0`.
+    pub critical_stretch: f64,
+}
+
+/// What [`Body::new`] builds a body from, beside its sites.
+struct Discretization {
+    material: Material,
+    lattice: CubicLattice,
+    spacing: f64,
+    horizon_factor: f64,
+    rotation: DQuat,
+    periods: [Option<i32>; 3],
+}
+
+impl Body {
+    fn new(sites: &[Site], d: Discretization, origin: DVec3) -> Body {
+        let dx = d.spacing;
+        let horizon = d.horizon_factor * dx;
+        let c = d.material.micromodulus(horizon);
+        let volume = dx * dx * dx;
+        let family = cubic_family(d.lattice, d.horizon_factor, VolumeWeights::PartialVolume);
+        let bonds = BondPlan {
+            kind: d.lattice,
+            sites,
+            periods: d.periods,
+            family: &family,
+            spacing: dx,
+            rotation: d.rotation,
+            full_stiffness: c * volume * volume,
+        }
+        .build();
+        let reference = sites
+            .iter()
+            .map(|s| origin + d.rotation * (s.position(d.lattice) * dx))
+            .collect();
+        Body {
+            nodes: Nodes::at_rest(reference, volume, d.material.density * volume),
+            bonds,
+            material: d.material,
+            lattice: d.lattice,
+            spacing: dx,
+            horizon,
+            micromodulus: c,
+            critical_stretch: d.material.critical_stretch(horizon),
+        }
+    }
+
+    /// Recomputes the bond forces and each node's largest stretch at the current displacements.
+    pub fn update_forces(&mut self) {
+        bond_forces(
+            &self.nodes.displacement,
+            &self.bonds,
+            &mut self.nodes.force,
+            &mut self.nodes.max_stretch,
+        );
+    }
+
+    /// Weakens every bond whose segment crosses a penny: its stiffness times the penny's modulus
+    /// ratio, the smallest ratio where it crosses several (as the 2D defects). Both halves test
+    /// the same segment, drawn from the lower-numbered node along its own reference vector, so
+    /// they are weakened alike. Returns the number of bonds (pairs of halves) weakened.
+    pub fn weaken(&mut self, pennies: &[Penny]) -> usize {
+        let bonds = &mut self.bonds;
+        let reach = bonds.length.iter().cloned().fold(0.0, f64::max);
+        let bins = Bins::new(&self.nodes.reference, reach);
+        let mut ratio = vec![1.0f64; bonds.halves()];
+        for p in pennies {
+            let r = p.radius + reach;
+            for i in bins.near(p.centre, r) {
+                let x = self.nodes.reference[i];
+                if (x - p.centre).length_squared() > r * r {
+                    continue;
+                }
+                for b in bonds.row(i) {
+                    let j = bonds.neighbour[b] as usize;
+                    if j < i {
+                        continue;
+                    }
+                    if segment_crosses_penny(x, x + bonds.reference_vector(b), p) {
+                        let t = bonds.twin(i, b);
+                        ratio[b] = ratio[b].min(p.modulus_ratio);
+                        ratio[t] = ratio[t].min(p.modulus_ratio);
+                    }
+                }
+            }
+        }
+        let mut weakened = 0;
+        for (b, r) in ratio.iter().enumerate() {
+            if *r < 1.0 {
+                bonds.stiffness[b] *= r;
+                weakened += 1;
+            }
+        }
+        weakened / 2
+    }
+}
+
+/// The nodes sorted into cubic bins of a given edge, so that the nodes near a point are found
+/// without a scan of the body.
+struct Bins {
+    origin: DVec3,
+    edge: f64,
+    dims: [i64; 3],
+    /// Bin `b`'s nodes are `nodes[start[b]..start[b + 1]]`.
+    start: Vec<usize>,
+    nodes: Vec<usize>,
+}
+
+impl Bins {
+    fn new(points: &[DVec3], edge: f64) -> Bins {
+        let lo = points.iter().fold(DVec3::INFINITY, |a, p| a.min(*p));
+        let hi = points.iter().fold(DVec3::NEG_INFINITY, |a, p| a.max(*p));
+        let dims = ((hi - lo) / edge)
+            .floor()
+            .as_i64vec3()
+            .to_array()
+            .map(|d| d.max(0) + 1);
+        let bin_of = |p: DVec3| {
+            let c = ((p - lo) / edge).floor().as_i64vec3().to_array();
+            let c: [i64; 3] = std::array::from_fn(|k| c[k].clamp(0, dims[k] - 1));
+            ((c[2] * dims[1] + c[1]) * dims[0] + c[0]) as usize
+        };
+        let count = (dims[0] * dims[1] * dims[2]) as usize;
+        let mut start = vec![0usize; count + 1];
+        for p in points {
+            start[bin_of(*p) + 1] += 1;
+        }
+        for b in 0..count {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut nodes = vec![0usize; points.len()];
+        for (i, p) in points.iter().enumerate() {
+            let b = bin_of(*p);
+            nodes[fill[b]] = i;
+            fill[b] += 1;
+        }
+        Bins {
+            origin: lo,
+            edge,
+            dims,
+            start,
+            nodes,
+        }
+    }
+
+    /// The nodes of every bin that meets the cube of half-edge `r` about `centre` (a superset of
+    /// those within `r` of it).
+    fn near(&self, centre: DVec3, r: f64) -> impl Iterator<Item = usize> + '_ {
+        let lo = ((centre - r - self.origin) / self.edge)
+            .floor()
+            .as_i64vec3()
+            .to_array();
+        let hi = ((centre + r - self.origin) / self.edge)
+            .floor()
+            .as_i64vec3()
+            .to_array();
+        let range = move |k: usize| lo[k].max(0)..=hi[k].min(self.dims[k] - 1);
+        range(2).flat_map(move |z| {
+            range(1).flat_map(move |y| {
+                range(0).flat_map(move |x| {
+                    let b = ((z * self.dims[1] + y) * self.dims[0] + x) as usize;
+                    self.nodes[self.start[b]..self.start[b + 1]].iter().copied()
+                })
+            })
+        })
+    }
+}
+
+/// A sphere of diameter `diameter` centred on the origin, meshed with `nodes_per_diameter`
+/// spacings across: the lattice's sites within the radius of one of them, turned by `rotation`
+/// (the lattice's orientation in the body's frame; a ball about a site has the same sites in
+/// every orientation, so only the directions of the bonds change).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereSpec {
+    pub diameter: f64,
+    pub nodes_per_diameter: u32,
+    /// The horizon in spacings `dx`.
+    pub horizon_factor: f64,
+    pub lattice: CubicLattice,
+    pub rotation: DQuat,
+    pub material: Material,
+}
+
+impl SphereSpec {
+    /// The sphere's nodes and bonds.
+    pub fn build(&self) -> Body {
+        let dx = self.diameter / f64::from(self.nodes_per_diameter);
+        let radius = 0.5 * f64::from(self.nodes_per_diameter);
+        let a = self.lattice.cube_edge();
+        let n = (radius / a).ceil() as i32 + 1;
+        let mut sites = Vec::new();
+        for k in -n..=n {
+            for j in -n..=n {
+                for i in -n..=n {
+                    for b in 0..self.lattice.basis().len() {
+                        let s = Site {
+                            cell: [i, j, k],
+                            basis: b as u8,
+                        };
+                        if s.position(self.lattice).length() <= radius {
+                            sites.push(s);
+                        }
+                    }
+                }
+            }
+        }
+        Body::new(
+            &sites,
+            Discretization {
+                material: self.material,
+                lattice: self.lattice,
+                spacing: dx,
+                horizon_factor: self.horizon_factor,
+                rotation: self.rotation,
+                periods: [None; 3],
+            },
+            DVec3::ZERO,
+        )
+    }
+}
+
+/// A box of `cubes[k]` conventional cubes of the lattice along each axis (edges `cube_edge·dx`
+/// long), with its lattice's axes along the box's and its corner at the origin: every site in
+/// `[0, cubes·a·dx)` on each axis. An axis marked periodic wraps around, so the box stands for
+/// an infinite body along it (its bonds across the face keep their reference vectors).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxSpec {
+    pub cubes: [u32; 3],
+    pub spacing: f64,
+    /// The horizon in spacings `dx`.
+    pub horizon_factor: f64,
+    pub lattice: CubicLattice,
+    pub periodic: [bool; 3],
+    pub material: Material,
+}
+
+impl BoxSpec {
+    /// The box's edge lengths (m).
+    pub fn size(&self) -> DVec3 {
+        DVec3::from(self.cubes.map(f64::from)) * (self.lattice.cube_edge() * self.spacing)
+    }
+
+    /// The box's nodes and bonds.
+    pub fn build(&self) -> Body {
+        let [nx, ny, nz] = self.cubes.map(|c| c as i32);
+        let mut sites = Vec::new();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    for b in 0..self.lattice.basis().len() {
+                        sites.push(Site {
+                            cell: [i, j, k],
+                            basis: b as u8,
+                        });
+                    }
+                }
+            }
+        }
+        let periods = std::array::from_fn(|k| self.periodic[k].then_some(self.cubes[k] as i32));
+        Body::new(
+            &sites,
+            Discretization {
+                material: self.material,
+                lattice: self.lattice,
+                spacing: self.spacing,
+                horizon_factor: self.horizon_factor,
+                rotation: DQuat::IDENTITY,
+                periods,
+            },
+            DVec3::ZERO,
+        )
+    }
+}
