@@ -10,8 +10,9 @@ use std::f64::consts::PI;
 use glam::{DMat3, DQuat, DVec3};
 use perigrain::dim3::{
     Body, BoxSpec, CubicLattice, Integrator, Material, POISSON_RATIO, Penny, SphereSpec,
-    VolumeWeights, break_bonds, cubic_family, cubic_members, kinetic_energy, measure_family,
-    sample_pennies, segment_crosses_penny, strain_energy, strain_energy_density, virial_stress,
+    VolumeWeights, break_bonds, cubic_family, cubic_members, kinetic_energy, lattice_time_step,
+    measure_family, sample_pennies, segment_crosses_penny, silling_askari_time_step, strain_energy,
+    strain_energy_density, virial_stress,
 };
 use perigrain::discretize::{LengthLaw, Normal};
 
@@ -130,6 +131,24 @@ fn a_sphere_holds_its_volume_in_nodes() {
     for (a, b) in turned.nodes.reference.iter().zip(&body.nodes.reference) {
         assert!((*a - r * *b).length() < 1e-15);
     }
+}
+
+#[test]
+fn a_sphere_of_64_nodes_per_diameter_spawns_in_seconds() {
+    // 137 483 nodes and 11.6 million bonds. The neighbours come from a lattice lookup, linear in
+    // the bonds (about 1 s on 2 busy cores); a pairwise search would take minutes, so a generous
+    // limit on a loaded machine still tells the two apart.
+    let start = std::time::Instant::now();
+    let body = sphere(64, odd_rotation());
+    let seconds = start.elapsed().as_secs_f64();
+    println!(
+        "64 nodes per diameter: {} nodes, {} bonds, spawned in {seconds:.2} s",
+        body.nodes.len(),
+        body.bonds.halves() / 2
+    );
+    assert!((body.nodes.len() as f64 / (PI / 6.0 * 64f64.powi(3)) - 1.0).abs() < 0.01);
+    assert!(body.nodes.force.iter().all(|f| *f == DVec3::ZERO));
+    assert!(seconds < 30.0);
 }
 
 #[test]
@@ -330,14 +349,16 @@ fn pulling_a_box_apart_breaks_the_bonds_across_the_plane_and_releases_g() {
 }
 
 /// The speed of the energy of a plane pulse `u_x = A·exp(−((x − x0)/w)²)` along x in the
-/// family's infinite lattice: the mean group velocity of its waves, weighted by their energy
-/// `∝ ω²·exp(−q²w²/2)`, from the dispersion relation of longitudinal waves along a cube axis,
-/// `m·ω² = Σ_j k_j/|ξ_j|·n_x²·(1 − cos q·ξ_x)` (the linearized bond forces).
-fn pulse_group_velocity(body: &Body, w: f64) -> f64 {
+/// family's infinite lattice, stepped by leapfrog at `dt`: the mean group velocity of its waves,
+/// weighted by their energy `∝ Ω²·exp(−q²w²/2)`. `Ω(q)` is the dispersion relation of
+/// longitudinal waves along a cube axis, `m·Ω² = Σ_j k_j/|ξ_j|·n_x²·(1 − cos q·ξ_x)` (the
+/// linearized bond forces), and leapfrog turns it into `sin(ω·dt/2) = Ω·dt/2`, whose group
+/// velocity is `1/cos(ω·dt/2)` times the lattice's.
+fn pulse_group_velocity(body: &Body, w: f64, dt: f64) -> f64 {
     let b = &body.bonds;
     let k = body.micromodulus * DX.powi(6);
     let mass = body.nodes.mass[0];
-    let omega = |q: f64| -> f64 {
+    let big_omega = |q: f64| -> f64 {
         let sum: f64 = (0..b.members.len())
             .map(|m| {
                 let v = b.members[m];
@@ -347,11 +368,12 @@ fn pulse_group_velocity(body: &Body, w: f64) -> f64 {
             .sum();
         (sum / mass).sqrt()
     };
+    let omega = |q: f64| 2.0 / dt * (0.5 * dt * big_omega(q)).asin();
     let (mut num, mut den) = (0.0, 0.0);
     let dq = 1e-3 / w;
     for i in 1..6000 {
         let q = f64::from(i) * dq;
-        let weight = omega(q).powi(2) * (-0.5 * q * q * w * w).exp();
+        let weight = big_omega(q).powi(2) * (-0.5 * q * q * w * w).exp();
         num += weight * (omega(q + 0.5 * dq) - omega(q - 0.5 * dq)) / dq;
         den += weight;
     }
@@ -364,9 +386,13 @@ fn a_pulse_runs_down_a_bar_at_the_p_wave_speed() {
     // uniaxial strain: a plane pulse u_x = A·exp(−((x − x0)/w)²), launched rightward
     // (v_x = −c·∂u/∂x), runs at the long-wave speed sqrt(C11/ρ) of the family, 0.86% above the
     // continuum's (C11 1.017 times), less the lattice's dispersion at the pulse's wavelengths
-    // (w = 12 spacings, 4 horizons). Its energy centroid, timed between a third of the run and
-    // its end (150 spacings), moves within 3% of the continuum's P-wave speed, and within 0.5%
-    // of the group velocity the family's dispersion relation gives the pulse.
+    // (w = 12 spacings, 4 horizons) and plus the integrator's (leapfrog makes short waves
+    // faster). Its energy centroid, timed between a third of the run and its end (150
+    // spacings), moves within 3% of the continuum's P-wave speed, and within 0.1% of the group
+    // velocity that the family's and the integrator's dispersion relations give the pulse (to
+    // the centroid's timing; 2e-5 measured). The run keeps its energy to the integrator's
+    // oscillation, at most (Ω·dt)²/8 ≈ 4e-3 for the pulse's shortest waves (Ω·dt ≈ 0.18) and
+    // far less over its spectrum: within 1e-3.
     let mut body = cube([220, 6, 6], [false, true, true]);
     let c = MATERIAL.p_wave_speed();
     let (x0, w, amp) = (60.0 * DX, 12.0 * DX, 1e-6 * DX);
@@ -379,6 +405,7 @@ fn a_pulse_runs_down_a_bar_at_the_p_wave_speed() {
     }
     body.update_forces();
     let integrator = Integrator::stable(&body, 0.8);
+    let e0 = strain_energy(&body) + kinetic_energy(&body);
     let travel = 150.0 * DX;
     let total = (travel / c / integrator.dt).ceil() as u32;
     let centroid = |body: &Body| {
@@ -400,53 +427,86 @@ fn a_pulse_runs_down_a_bar_at_the_p_wave_speed() {
         }
     }
     let speed = (marks[1].1 - marks[0].1) / (marks[1].0 - marks[0].0);
-    let predicted = pulse_group_velocity(&body, w);
+    let predicted = pulse_group_velocity(&body, w, integrator.dt);
+    let energy = (strain_energy(&body) + kinetic_energy(&body)) / e0;
     let m = family_measures();
     println!(
-        "{total} steps of {:.3e} s: pulse speed / sqrt(C11/ρ) = {:.5}, the dispersion relation's \
-         {:.5}, the family's long-wave speed {:.5}",
+        "{total} steps of {:.3e} s: pulse speed / sqrt(C11/ρ) = {:.5}, the dispersion relations' \
+         {:.5}, the family's long-wave speed {:.5}; E/E0 = {energy:.6}",
         integrator.dt,
         speed / c,
         predicted / c,
         m.c11.sqrt()
     );
     assert!((speed / c - 1.0).abs() < 0.03);
-    assert!((speed / predicted - 1.0).abs() < 0.005);
+    assert!((speed / predicted - 1.0).abs() < 1e-3);
+    assert!((energy - 1.0).abs() < 1e-3);
     assert!(body.bonds.broken.iter().all(|b| !b));
 }
 
-#[test]
-fn an_undamped_body_keeps_its_energy_at_the_stable_step() {
-    // Velocity Verlet at 0.8 of the Silling–Askari bound keeps the energy of a free body bounded:
-    // its error oscillates, of order (ω·dt)² for the modes the initial field excites, and does
-    // not grow. A field of wavelengths near the lattice's shortest (a few spacings) puts it at
-    // a few per cent; over 1 500 steps the largest error of the last third stays within 1.2 times
-    // that of the first.
-    let mut body = cube([6, 6, 6], [false; 3]);
-    let n = &mut body.nodes;
-    for i in 0..n.len() {
-        let x = n.reference[i] / DX;
-        n.displacement[i] = DVec3::new(
-            (1.3 * x.y).sin(),
-            (0.7 * x.z + 1.0).cos(),
-            (2.1 * x.x).sin(),
-        ) * 1e-7
-            * DX;
+/// A box of 8 cubes a side set vibrating by a field of every wavelength (a hash of the node's
+/// index), so that the lattice's fastest modes are in it.
+fn rough_box() -> Body {
+    let mut body = cube([8, 8, 8], [false; 3]);
+    for (i, u) in body.nodes.displacement.iter_mut().enumerate() {
+        let h = |k: u64| {
+            let x = (i as u64 * 3 + k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        *u = DVec3::new(h(0), h(1), h(2)) * 1e-7 * DX;
     }
     body.update_forces();
-    let integrator = Integrator::stable(&body, 0.8);
+    body
+}
+
+/// The largest `|E/E0 − 1|` in each third of `steps` undamped steps.
+fn energy_error(mut body: Body, integrator: Integrator, steps: usize) -> [f64; 3] {
     let e0 = strain_energy(&body) + kinetic_energy(&body);
     let mut worst = [0.0f64; 3];
-    let steps = 1500;
     for k in 0..steps {
         integrator.step(&mut body);
         let e = strain_energy(&body) + kinetic_energy(&body);
         let third = &mut worst[k * 3 / steps];
         *third = third.max((e / e0 - 1.0).abs());
     }
-    println!("energy error: max |E/E0 − 1| by thirds of the run {worst:?}");
-    assert!(worst[2] < 1.2 * worst[0]);
-    assert!(worst.iter().all(|w| *w < 0.1));
+    worst
+}
+
+#[test]
+fn the_lattice_limit_is_the_stable_step_and_the_silling_askari_bound_is_below_it() {
+    // Leapfrog is stable while ω_max·dt < 2. Below the lattice's limit (0.95 of it) a free body
+    // shaken at every wavelength keeps its energy: the error oscillates (of order (ω·dt)² for
+    // its fastest modes) and does not grow, the last third of 1 500 steps within 1.2 times the
+    // first (at ω·dt near 2 leapfrog's energy error is of order 1). Above it (1.1 times) the
+    // fastest modes grow: the energy passes 100 times its start within 300 steps (until the
+    // bonds break). The Silling–Askari bound is below the limit, as its derivation says.
+    let body = rough_box();
+    let limit = lattice_time_step(&body);
+    let bound = silling_askari_time_step(&body.nodes, &body.bonds);
+    let stable = energy_error(
+        body.clone(),
+        Integrator {
+            dt: 0.95 * limit,
+            damping: 0.0,
+        },
+        1500,
+    );
+    let unstable = energy_error(
+        body,
+        Integrator {
+            dt: 1.1 * limit,
+            damping: 0.0,
+        },
+        300,
+    );
+    println!(
+        "lattice limit {limit:.4e} s, {:.3} times the Silling–Askari bound; energy error by \
+         thirds at 0.95 of it {stable:?}, at 1.1 of it {unstable:?}",
+        limit / bound
+    );
+    assert!(limit > bound);
+    assert!(stable[2] < 1.2 * stable[0] && stable.iter().all(|w| *w < 1.0));
+    assert!(unstable.iter().any(|w| *w > 100.0));
 }
 
 fn run_deterministic(threads: usize) -> Body {

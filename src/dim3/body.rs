@@ -38,7 +38,7 @@ impl Nodes {
             displacement: vec![DVec3::ZERO; n],
             velocity: vec![DVec3::ZERO; n],
             force: vec![DVec3::ZERO; n],
-            max_stretch: vec![0.0; n],
+            max_stretch: vec![f64::NEG_INFINITY; n],
             volume: vec![volume; n],
             mass: vec![mass; n],
         }
@@ -67,6 +67,8 @@ pub struct Body {
     pub bonds: Bonds,
     pub material: Material,
     pub lattice: CubicLattice,
+    /// The lattice's orientation in the body's frame.
+    pub rotation: DQuat,
     /// The lattice spacing `dx` (m): one node per `dx³`.
     pub spacing: f64,
     /// The horizon `h` (m).
@@ -108,16 +110,21 @@ impl Body {
             .iter()
             .map(|s| origin + d.rotation * (s.position(d.lattice) * dx))
             .collect();
-        Body {
+        let mut body = Body {
             nodes: Nodes::at_rest(reference, volume, d.material.density * volume),
             bonds,
             material: d.material,
             lattice: d.lattice,
+            rotation: d.rotation,
             spacing: dx,
             horizon,
             micromodulus: c,
             critical_stretch: d.material.critical_stretch(horizon),
-        }
+        };
+        // At rest the forces are nil, but each node's largest stretch is 0 only where it has
+        // bonds: the force pass sets both as a step expects them.
+        body.update_forces();
+        body
     }
 
     /// Recomputes the bond forces and each node's largest stretch at the current displacements.
@@ -135,6 +142,9 @@ impl Body {
     /// the same segment, drawn from the lower-numbered node along its own reference vector, so
     /// they are weakened alike. Returns the number of bonds (pairs of halves) weakened.
     pub fn weaken(&mut self, pennies: &[Penny]) -> usize {
+        if pennies.is_empty() || self.nodes.is_empty() {
+            return 0;
+        }
         let bonds = &mut self.bonds;
         let reach = bonds.length.iter().cloned().fold(0.0, f64::max);
         let bins = Bins::new(&self.nodes.reference, reach);

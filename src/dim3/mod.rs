@@ -2,7 +2,7 @@
 //! be cut from, the elastic and fracture measures of a bond family on any lattice (2D or 3D, so
 //! that the choice of the 3D lattice is made the way the 2D one was), the geometry of
 //! penny-shaped microcracks, and the 3D PMB material, bodies (a sphere and a box), force loop,
-//! bond failure and velocity-Verlet step.
+//! bond failure, stable time step and velocity-Verlet step.
 //!
 //! Nothing here is scheduled yet: the engine's systems, loadings and outputs are 2D. These are
 //! the parts whose correctness does not depend on how the engine becomes dimension-generic, each
@@ -19,6 +19,7 @@ pub mod lattice;
 pub mod material;
 pub mod penny;
 pub mod step;
+pub mod time_step;
 
 pub use body::{Body, BoxSpec, Nodes, SphereSpec};
 pub use bonds::Bonds;
@@ -28,4 +29,5 @@ pub use forces::bond_forces;
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
 pub use material::{Material, POISSON_RATIO};
 pub use penny::{Penny, sample_pennies, segment_crosses_penny};
-pub use step::{Integrator, break_bonds, silling_askari_time_step};
+pub use step::{Integrator, break_bonds};
+pub use time_step::{lattice_time_step, silling_askari_time_step};

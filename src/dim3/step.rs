@@ -1,4 +1,4 @@
-//! Bond failure, the stable time step and the velocity-Verlet step of a 3D body.
+//! Bond failure and the velocity-Verlet step of a 3D body.
 //!
 //! A step is half-kick, drift, forces, failure, half-kick: a bond that passes the critical
 //! stretch during a step carries its force in that step and none afterwards, as in the 2D
@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use super::body::{Body, Nodes};
 use super::bonds::Bonds;
 use super::forces::{NODES_PER_TASK, bond_stretch};
+use super::time_step::lattice_time_step;
 
 /// Breaks every intact bond whose stretch exceeds `s0`, both halves at once, scanning only the
 /// nodes whose largest stretch (from the last force pass) exceeds it; returns how many bonds
@@ -38,33 +39,6 @@ pub fn break_bonds(nodes: &Nodes, bonds: &mut Bonds, s0: f64) -> u64 {
     count
 }
 
-/// The Silling–Askari bound on the step (s): `min_i sqrt(2·m_i / Σ_j k_ij/|ξ_ij|)` over the
-/// nodes, with their intact bonds (Silling & Askari 2005, in this engine's bond
-/// stiffnesses). The linearized stiffness of bond `ij` is the block `k_ij/|ξ_ij|·n nᵀ`, of norm
-/// `k_ij/|ξ_ij|`, so by Gershgorin's theorem (mass-scaled) no eigenvalue of `M⁻¹K` exceeds
-/// `max_i 2·Σ_j k_ij/(|ξ_ij|·m_i)`, and leapfrog is stable while `ω_max·dt < 2`: the bound holds
-/// for any arrangement of bonds, damaged or not. It leaves out the geometric stiffness of
-/// stretched bonds, `k·s/|η|`, a fraction `s` of the elastic one. On an infinite lattice it is
-/// conservative (the 2D engine measures the square grid's own limit 1.67 times longer).
-pub fn silling_askari_time_step(nodes: &Nodes, bonds: &Bonds) -> f64 {
-    (0..nodes.len())
-        .into_par_iter()
-        .with_min_len(NODES_PER_TASK)
-        .map(|i| {
-            let sum: f64 = bonds
-                .row(i)
-                .filter(|&b| !bonds.broken[b])
-                .map(|b| bonds.stiffness[b] * bonds.inverse_length[bonds.member[b] as usize])
-                .sum();
-            if sum > 0.0 {
-                (2.0 * nodes.mass[i] / sum).sqrt()
-            } else {
-                f64::INFINITY
-            }
-        })
-        .reduce(|| f64::INFINITY, f64::min)
-}
-
 /// The time step and the damping of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Integrator {
@@ -75,10 +49,10 @@ pub struct Integrator {
 }
 
 impl Integrator {
-    /// `safety` times the Silling–Askari bound of `body`, undamped.
+    /// `safety` times the stability limit of `body`'s lattice ([`lattice_time_step`]), undamped.
     pub fn stable(body: &Body, safety: f64) -> Integrator {
         Integrator {
-            dt: safety * silling_askari_time_step(&body.nodes, &body.bonds),
+            dt: safety * lattice_time_step(body),
             damping: 0.0,
         }
     }
