@@ -63,9 +63,13 @@ impl Nodes {
 /// A body: its nodes, its bonds, and the constants they were made with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Body {
+    /// The nodes' reference positions, state and masses.
     pub nodes: Nodes,
+    /// Both halves of every bond, row by row.
     pub bonds: Bonds,
+    /// The material the bonds' stiffness and critical stretch come from.
     pub material: Material,
+    /// The lattice the nodes sit on.
     pub lattice: CubicLattice,
     /// The lattice's orientation in the body's frame.
     pub rotation: DQuat,
@@ -90,7 +94,7 @@ struct Discretization {
 }
 
 impl Body {
-    fn new(sites: &[Site], d: Discretization, origin: DVec3) -> Body {
+    fn new(sites: &[Site], d: Discretization) -> Body {
         let dx = d.spacing;
         let horizon = d.horizon_factor * dx;
         let c = d.material.micromodulus(horizon);
@@ -108,7 +112,7 @@ impl Body {
         .build();
         let reference = sites
             .iter()
-            .map(|s| origin + d.rotation * (s.position(d.lattice) * dx))
+            .map(|s| d.rotation * (s.position(d.lattice) * dx))
             .collect();
         let mut body = Body {
             nodes: Nodes::at_rest(reference, volume, d.material.density * volume),
@@ -140,7 +144,8 @@ impl Body {
     /// Weakens every bond whose segment crosses a penny: its stiffness times the penny's modulus
     /// ratio, the smallest ratio where it crosses several (as the 2D defects). Both halves test
     /// the same segment, drawn from the lower-numbered node along its own reference vector, so
-    /// they are weakened alike. Returns the number of bonds (pairs of halves) weakened.
+    /// they are weakened alike. Returns the number of bonds (pairs of halves) weakened; a second
+    /// call weakens them again.
     pub fn weaken(&mut self, pennies: &[Penny]) -> usize {
         if pennies.is_empty() || self.nodes.is_empty() {
             return 0;
@@ -258,12 +263,17 @@ impl Bins {
 /// every orientation, so only the directions of the bonds change).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SphereSpec {
+    /// The diameter `D` (m).
     pub diameter: f64,
+    /// Spacings across the diameter: `dx = D/nodes_per_diameter`.
     pub nodes_per_diameter: u32,
     /// The horizon in spacings `dx`.
     pub horizon_factor: f64,
+    /// The lattice the nodes sit on.
     pub lattice: CubicLattice,
+    /// The lattice's orientation in the body's frame.
     pub rotation: DQuat,
+    /// The material.
     pub material: Material,
 }
 
@@ -300,7 +310,6 @@ impl SphereSpec {
                 rotation: self.rotation,
                 periods: [None; 3],
             },
-            DVec3::ZERO,
         )
     }
 }
@@ -311,12 +320,17 @@ impl SphereSpec {
 /// an infinite body along it (its bonds across the face keep their reference vectors).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxSpec {
+    /// Conventional cubes of the lattice along x, y and z.
     pub cubes: [u32; 3],
+    /// The spacing `dx` (m).
     pub spacing: f64,
     /// The horizon in spacings `dx`.
     pub horizon_factor: f64,
+    /// The lattice the nodes sit on.
     pub lattice: CubicLattice,
+    /// Which axes wrap around (at least a horizon and a cell's reach of cubes twice over).
     pub periodic: [bool; 3],
+    /// The material.
     pub material: Material,
 }
 
@@ -353,7 +367,6 @@ impl BoxSpec {
                 rotation: DQuat::IDENTITY,
                 periods,
             },
-            DVec3::ZERO,
         )
     }
 }

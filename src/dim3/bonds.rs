@@ -89,7 +89,9 @@ impl Bonds {
 /// A site of a cubic lattice: the cube `cell` (in cube edges) and the node of its basis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Site {
+    /// The cube, in cube edges along x, y and z.
     pub cell: [i32; 3],
+    /// The node of the lattice's basis within the cube.
     pub basis: u8,
 }
 
@@ -106,17 +108,21 @@ impl Site {
     }
 }
 
-/// What the rows are built from: the lattice, its sites (one node each, in this order), which
-/// axes wrap around (the number of cubes along it, the sites filling `0..n` on it), the family
-/// (members in `dx` with their weights, as [`super::cubic_family`] gives them), the spacing, the
-/// frame's rotation and the stiffness `c·V²` of a full-weight bond.
+/// What the rows are built from.
 pub struct BondPlan<'a> {
+    /// The lattice.
     pub kind: CubicLattice,
+    /// Its sites, one node each, numbered in this order.
     pub sites: &'a [Site],
+    /// The number of cubes along each axis that wraps around (the sites filling `0..n` on it).
     pub periods: [Option<i32>; 3],
+    /// The family: members in `dx` with their weights, as [`super::cubic_family`] gives them.
     pub family: &'a [(DVec3, f64)],
+    /// The spacing `dx` (m).
     pub spacing: f64,
+    /// The lattice's orientation in the body's frame.
     pub rotation: DQuat,
+    /// The stiffness `c·V²` (N) of a bond of weight 1.
     pub full_stiffness: f64,
 }
 
