@@ -380,6 +380,51 @@ fn pulse_group_velocity(body: &Body, w: f64, dt: f64) -> f64 {
     num / den
 }
 
+/// A bar periodic across (6 × 6 cubes) and 220 cubes long holding a rightward plane pulse
+/// `u_x = A·exp(−((x − x0)/w)²)`, `v_x = −c·∂u/∂x` (`c` the continuum's P-wave speed), 60
+/// spacings from its left end.
+fn pulse_bar(w: f64) -> Body {
+    let mut body = cube([220, 6, 6], [false, true, true]);
+    let c = MATERIAL.p_wave_speed();
+    let (x0, amp) = (60.0 * DX, 1e-6 * DX);
+    let n = &mut body.nodes;
+    for i in 0..n.len() {
+        let z = (n.reference[i].x - x0) / w;
+        let g = amp * (-z * z).exp();
+        n.displacement[i] = DVec3::X * g;
+        n.velocity[i] = DVec3::X * (c * 2.0 * z / w * g);
+    }
+    body.update_forces();
+    body
+}
+
+#[test]
+fn damping_takes_the_energy_at_its_rate() {
+    // A damping force −γ·m·v takes the power 2γ times the kinetic energy, which in a travelling
+    // wave is half the energy (to the lattice's dispersion, a per cent here): the pulse's energy
+    // decays as exp(−γ·t). With γ·T = 0.1 over the run the ratio to it is within 3e-3 (the
+    // dispersion's share, 1e-3, the integrator's, 6e-5, and the damping's explicit kicks,
+    // O(γ·dt) = 1e-3 of the decay).
+    let mut body = pulse_bar(12.0 * DX);
+    let stable = Integrator::stable(&body, 0.8);
+    let steps = 90;
+    let t = f64::from(steps) * stable.dt;
+    let integrator = Integrator {
+        damping: 0.1 / t,
+        ..stable
+    };
+    let e0 = strain_energy(&body) + kinetic_energy(&body);
+    for _ in 0..steps {
+        integrator.step(&mut body);
+    }
+    let ratio = (strain_energy(&body) + kinetic_energy(&body)) / e0;
+    println!(
+        "damped pulse: E/E0 = {ratio:.6}, exp(−γT) = {:.6}",
+        (-0.1f64).exp()
+    );
+    assert!((ratio / (-0.1f64).exp() - 1.0).abs() < 3e-3);
+}
+
 #[test]
 fn a_pulse_runs_down_a_bar_at_the_p_wave_speed() {
     // A bar periodic across (6 × 6 cubes, 7.6 spacings) and 220 cubes (277 spacings) long is in
@@ -393,17 +438,9 @@ fn a_pulse_runs_down_a_bar_at_the_p_wave_speed() {
     // the centroid's timing; 2e-5 measured). The run keeps its energy to the integrator's
     // oscillation, at most (Ω·dt)²/8 ≈ 4e-3 for the pulse's shortest waves (Ω·dt ≈ 0.18) and
     // far less over its spectrum: within 1e-3.
-    let mut body = cube([220, 6, 6], [false, true, true]);
+    let w = 12.0 * DX;
+    let mut body = pulse_bar(w);
     let c = MATERIAL.p_wave_speed();
-    let (x0, w, amp) = (60.0 * DX, 12.0 * DX, 1e-6 * DX);
-    let n = &mut body.nodes;
-    for i in 0..n.len() {
-        let z = (n.reference[i].x - x0) / w;
-        let g = amp * (-z * z).exp();
-        n.displacement[i] = DVec3::X * g;
-        n.velocity[i] = DVec3::X * (c * 2.0 * z / w * g);
-    }
-    body.update_forces();
     let integrator = Integrator::stable(&body, 0.8);
     let e0 = strain_energy(&body) + kinetic_energy(&body);
     let travel = 150.0 * DX;
