@@ -1,5 +1,5 @@
 //! Spawn time and step rate of a 3D sphere (src/dim3/): body-centred cubic lattice, partial
-//! volumes, `h = 3.015·dx`, a random orientation.
+//! volumes, `h = 3.015·dx`, the lattice turned off its axes.
 //!
 //!     cargo run --release --example sphere_step -- [NODES_PER_DIAMETER] [STEPS]
 //!
