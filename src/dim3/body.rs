@@ -19,7 +19,9 @@ pub struct Nodes {
     pub displacement: Vec<DVec3>,
     /// Velocities (m/s).
     pub velocity: Vec<DVec3>,
-    /// The bond forces at the current displacements (N), as [`Body::update_forces`] left them.
+    /// The forces on the nodes (N): the bond forces at the current displacements, as
+    /// [`Body::update_forces`] left them, and what a step's external forces added
+    /// ([`super::Integrator::step_with`]).
     pub force: Vec<DVec3>,
     /// The largest stretch of each node's intact bonds at the current displacements
     /// (`−∞` with none).

@@ -2,16 +2,17 @@
 //! be cut from, the elastic and fracture measures of a bond family on any lattice (2D or 3D, so
 //! that the choice of the 3D lattice is made the way the 2D one was), the geometry of
 //! penny-shaped microcracks, and the 3D PMB material, bodies (a sphere and a box), force loop,
-//! bond failure, stable time step and velocity-Verlet step.
+//! bond failure, stable time step, velocity-Verlet step and contact with rigid plates.
 //!
 //! Nothing here is scheduled yet: the engine's systems, loadings and outputs are 2D. These are
 //! the parts whose correctness does not depend on how the engine becomes dimension-generic, each
-//! tested on its own (`tests/lattice_family.rs`, `tests/penny.rs`, `tests/dim3_core.rs`);
+//! tested on its own (`tests/lattice_family.rs`, `tests/penny.rs`, `tests/dim3_core.rs`, `tests/dim3_contact.rs`);
 //! `docs/LATTICE.md` § A lattice for 3D has the measured table and `docs/DIM3.md` the physics
 //! core's checks.
 
 pub mod body;
 pub mod bonds;
+pub mod contact;
 pub mod energy;
 pub mod family;
 pub mod forces;
@@ -23,6 +24,7 @@ pub mod time_step;
 
 pub use body::{Body, BoxSpec, Nodes, SphereSpec};
 pub use bonds::Bonds;
+pub use contact::{Plate3, PlateReaction3, plate_contact, tangential_force};
 pub use energy::{kinetic_energy, strain_energy, strain_energy_density, virial_stress};
 pub use family::{FamilyMeasures, cubic_members, measure_family, planar_members};
 pub use forces::bond_forces;

@@ -62,6 +62,12 @@ impl Integrator {
     /// damping force of each half-kick is taken at the velocity it starts from. Returns the
     /// number of bonds that broke.
     pub fn step(&self, body: &mut Body) -> u64 {
+        self.step_with(body, |_| {})
+    }
+
+    /// [`Integrator::step`] with `external` adding forces (contact, loads) to the nodes after
+    /// the bond forces and the failure pass, before the second half-kick.
+    pub fn step_with(&self, body: &mut Body, mut external: impl FnMut(&mut Nodes)) -> u64 {
         let (dt, gamma) = (self.dt, self.damping);
         let nodes = &mut body.nodes;
         nodes
@@ -76,6 +82,7 @@ impl Integrator {
             });
         body.update_forces();
         let broken = break_bonds(&body.nodes, &mut body.bonds, body.critical_stretch);
+        external(&mut body.nodes);
         let nodes = &mut body.nodes;
         nodes
             .velocity
