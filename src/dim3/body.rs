@@ -2,6 +2,7 @@
 //! axis-aligned box (for verification, optionally periodic), each as structure-of-arrays nodes
 //! with the CSR bonds of the lattice's partial-volume family.
 
+use bevy_ecs::prelude::Component;
 use glam::{DQuat, DVec3};
 
 use super::bonds::{BondPlan, Bonds, Site};
@@ -62,8 +63,9 @@ impl Nodes {
     }
 }
 
-/// A body: its nodes, its bonds, and the constants they were made with.
-#[derive(Clone, Debug, PartialEq)]
+/// A body: its nodes, its bonds, and the constants they were made with. In a world it is the
+/// 3D body entity's component ([`super::schedule`]).
+#[derive(Component, Clone, Debug, PartialEq)]
 pub struct Body {
     /// The nodes' reference positions, state and masses.
     pub nodes: Nodes,

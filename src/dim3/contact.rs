@@ -8,6 +8,7 @@
 //! to each component (two scalar springs along fixed axes would let a node sliding diagonally
 //! carry `√2·μ·f_n`). Along a single tangent the vector law gives the scalar law's bits.
 
+use bevy_ecs::prelude::Component;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -18,8 +19,8 @@ use crate::components::ContactLaw;
 /// reaction is the same bits with any thread count.
 pub const CONTACT_CHUNK: usize = 4096;
 
-/// A rigid plane plate.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A rigid plane plate (in a world, a plate entity's component).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Plate3 {
     /// A point of the plate's surface (m).
     pub point: DVec3,
@@ -29,8 +30,9 @@ pub struct Plate3 {
     pub velocity: DVec3,
 }
 
-/// What a plate takes from the body in one contact pass (the reaction's parts).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// What a plate takes from the body in one contact pass (the reaction's parts; in a world, the
+/// last step's, on the plate's entity).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlateReaction3 {
     /// Sum of the normal contact forces on the nodes (N, compressive positive).
     pub normal: f64,

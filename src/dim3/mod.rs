@@ -4,11 +4,11 @@
 //! penny-shaped microcracks, and the 3D PMB material, bodies (a sphere and a box), force loop,
 //! bond failure, stable time step, velocity-Verlet step and contact with rigid plates.
 //!
-//! Nothing here is scheduled yet: the engine's systems, loadings and outputs are 2D. These are
-//! the parts whose correctness does not depend on how the engine becomes dimension-generic, each
-//! tested on its own (`tests/lattice_family.rs`, `tests/penny.rs`, `tests/dim3_core.rs`, `tests/dim3_contact.rs`);
-//! `docs/LATTICE.md` § A lattice for 3D has the measured table and `docs/DIM3.md` the physics
-//! core's checks.
+//! The 3D step runs as systems of the step schedule ([`schedule::Dim3Plugin`]); the loadings,
+//! outputs, scenes and command line are 2D only. Each part is tested on its own
+//! (`tests/lattice_family.rs`, `tests/penny.rs`, `tests/dim3_core.rs`, `tests/dim3_contact.rs`,
+//! `tests/dim3_schedule.rs`); `docs/LATTICE.md` § A lattice for 3D has the measured table and
+//! `docs/DIM3.md` the physics core's checks.
 
 pub mod body;
 pub mod bonds;
@@ -19,6 +19,7 @@ pub mod forces;
 pub mod lattice;
 pub mod material;
 pub mod penny;
+pub mod schedule;
 pub mod step;
 pub mod time_step;
 
@@ -31,5 +32,6 @@ pub use forces::bond_forces;
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
 pub use material::{Material, POISSON_RATIO};
 pub use penny::{Penny, sample_pennies, segment_crosses_penny};
+pub use schedule::{BrokenBonds3, Contact3, Dim3Plugin, PlateSprings3};
 pub use step::{Integrator, break_bonds};
 pub use time_step::{lattice_time_step, silling_askari_time_step};

@@ -6,6 +6,7 @@
 //! on each node alone, the force loop sums each node's row in order, and the failure scan runs
 //! in node order.
 
+use bevy_ecs::prelude::Resource;
 use rayon::prelude::*;
 
 use super::body::{Body, Nodes};
@@ -39,8 +40,8 @@ pub fn break_bonds(nodes: &Nodes, bonds: &mut Bonds, s0: f64) -> u64 {
     count
 }
 
-/// The time step and the damping of a run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The time step and the damping of a run (in a world, a resource).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct Integrator {
     /// The step (s).
     pub dt: f64,
@@ -68,8 +69,17 @@ impl Integrator {
     /// [`Integrator::step`] with `external` adding forces (contact, loads) to the nodes after
     /// the bond forces and the failure pass, before the second half-kick.
     pub fn step_with(&self, body: &mut Body, mut external: impl FnMut(&mut Nodes)) -> u64 {
+        self.kick_and_drift(&mut body.nodes);
+        body.update_forces();
+        let broken = break_bonds(&body.nodes, &mut body.bonds, body.critical_stretch);
+        external(&mut body.nodes);
+        self.kick(&mut body.nodes);
+        broken
+    }
+
+    /// The step's first half-kick, from the forces the last step left, and the drift.
+    pub fn kick_and_drift(&self, nodes: &mut Nodes) {
         let (dt, gamma) = (self.dt, self.damping);
-        let nodes = &mut body.nodes;
         nodes
             .displacement
             .par_iter_mut()
@@ -80,10 +90,11 @@ impl Integrator {
                 *v += (*f / *m - gamma * *v) * (0.5 * dt);
                 *u += *v * dt;
             });
-        body.update_forces();
-        let broken = break_bonds(&body.nodes, &mut body.bonds, body.critical_stretch);
-        external(&mut body.nodes);
-        let nodes = &mut body.nodes;
+    }
+
+    /// The step's second half-kick, from the forces at the drifted displacements.
+    pub fn kick(&self, nodes: &mut Nodes) {
+        let (dt, gamma) = (self.dt, self.damping);
         nodes
             .velocity
             .par_iter_mut()
@@ -92,6 +103,5 @@ impl Integrator {
             .for_each(|(v, (f, m))| {
                 *v += (*f / *m - gamma * *v) * (0.5 * dt);
             });
-        broken
     }
 }
