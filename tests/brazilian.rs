@@ -286,7 +286,7 @@ fn the_smallest_modulus_governs_where_defects_overlap() {
 
 #[test]
 fn a_rotated_grid_at_rest_feels_no_bond_force_in_either_precision() {
-    // Regression (issue 4): the f32 loop once measured displacements from the unrotated grid, so
+    // Regression: the f32 loop once measured displacements from the unrotated grid, so
     // the rotation itself counted as a displacement and cost f32 precision.
     for precision in [
         perigrain::scene::ForcePrecision::F32,

@@ -1,4 +1,4 @@
-//! Peer check against LAMMPS's peridynamics package (`pair_style peri/pmb`), issue 3: the same
+//! Peer check against LAMMPS's peridynamics package (`pair_style peri/pmb`): the same
 //! elastic wave in the same one-layer slab, run by both codes, must give the same displacement and
 //! velocity of every node. Not part of the default test run (it needs `lmp` on the PATH):
 //!

@@ -1,5 +1,5 @@
 //! Rate sensitivity of the defect-free Brazilian disk at the reference resolution: halving the
-//! plate speed must change the peak force by under 3% (issue 2's quasi-static requirement).
+//! plate speed must change the peak force by under 3% (the quasi-static requirement).
 //! Long (about 5 minutes on 2 cores): `cargo test --release --test quasi_static -- --ignored`.
 //! `PERIGRAIN_QS_NPD` sets another resolution.
 

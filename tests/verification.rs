@@ -1,4 +1,4 @@
-//! The verification suite (issue 3) in its quick sizes, the engine features it rests on (the
+//! The verification suite in its quick sizes, the engine features it rests on (the
 //! rectangle, the tension and pulse loadings, the rotated grid, the calibrated micromodulus), and
 //! one case made to fail on purpose. The full sizes run with `perigrain validate`
 //! (docs/VERIFICATION.md).
@@ -74,7 +74,7 @@ fn quick_strength_cases_run() {
     ));
 }
 
-/// Issue 3: every case must be able to fail. A micromodulus 10% too large (what a wrong factor
+/// Every case must be able to fail. A micromodulus 10% too large (what a wrong factor
 /// in `c = 9E/(πh³)` does: `c ∝ E`) must fail case 1, with the calibrated and with the analytic `c`.
 #[test]
 fn issue_3_youngs_modulus_case_fails_with_a_wrong_micromodulus() {

@@ -111,7 +111,7 @@ mod tests {
 
     #[test]
     fn reference_disk_has_the_lammps_node_count() {
-        // The LAMMPS input of shared/peers/lammps creates 51 433 atoms for n = 256.
+        // The LAMMPS input of benches/peers (in.pmb) creates 51 433 atoms for n = 256.
         assert_eq!(
             disk_lattice(LatticeKind::Square, 256, 1.0).cell.len(),
             51_433

@@ -17,7 +17,7 @@ use super::{CaseReport, Chart, Check, Mode, Series, Style, Tolerance, scene, sce
 /// its start, and an unstable step multiplies it by more than this within a few hundred steps.
 pub const BLOW_UP: Real = 1e3;
 
-/// Steps of the conservation run (what the issue asks: 10 000 at the default dt).
+/// Steps of the conservation run (the case requires 10 000 at the default dt).
 pub const STEPS: u64 = 10_000;
 
 /// The energy scene of `mode` (Quick: a smaller rectangle, the same pulse and 10 000 steps; a
