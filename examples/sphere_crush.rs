@@ -96,9 +96,10 @@ fn main() {
             p.point += p.velocity * integrator.dt;
         }
         broken += integrator.step_with(&mut body, |nodes| {
-            for (p, s) in plates.iter().zip(slip.iter_mut()) {
+            for (k, (p, s)) in plates.iter().zip(slip.iter_mut()).enumerate() {
                 let r = plate_contact(nodes, s, integrator.dt, &law, p);
-                if p.normal.z < 0.0 {
+                // The top plate, the first, is the one recorded.
+                if k == 0 {
                     force = r.normal;
                 }
             }

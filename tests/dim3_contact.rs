@@ -111,10 +111,10 @@ impl Run {
         let bonds = &self.body.bonds;
         assert_eq!(bonds.intact_halves(), bonds.halves(), "a bond broke");
     }
+}
 
-    fn mean(&self, v: &[DVec3]) -> DVec3 {
-        v.iter().sum::<DVec3>() / v.len() as f64
-    }
+fn mean(v: &[DVec3]) -> DVec3 {
+    v.iter().sum::<DVec3>() / v.len() as f64
 }
 
 #[test]
@@ -129,16 +129,16 @@ fn a_pressed_block_sticks_below_mu_n() {
     // little off its start; its shift is measured from there. The load rises in even
     // increments, so that no overshoot of a sudden load reaches the cap, to half and then to
     // all of `T`, each held.
-    let u0 = run.mean(&run.body.nodes.displacement).x;
+    let u0 = mean(&run.body.nodes.displacement).x;
     let tangential = 0.5 * MU * LOAD;
     let shift = |run: &mut Run, from: f64, to: f64| {
         for k in 1..=10 {
             run.steps(300, from + (to - from) * f64::from(k) / 10.0);
         }
         run.steps(3000, to);
-        let u1 = run.mean(&run.body.nodes.displacement).x - u0;
+        let u1 = mean(&run.body.nodes.displacement).x - u0;
         let r = run.steps(3000, to);
-        let u2 = run.mean(&run.body.nodes.displacement).x - u0;
+        let u2 = mean(&run.body.nodes.displacement).x - u0;
         (u1, u2, r)
     };
     let (h1, h2, half) = shift(&mut run, 0.0, 0.5 * tangential);
@@ -169,10 +169,10 @@ fn above_mu_n_it_slides_at_the_coulomb_acceleration() {
     run.integrator.damping = 0.0;
     let tangential = 1.5 * MU * LOAD;
     run.steps(500, tangential);
-    let v1 = run.mean(&run.body.nodes.velocity).x;
+    let v1 = mean(&run.body.nodes.velocity).x;
     let steps = 2000;
     let r = run.steps(steps, tangential);
-    let v2 = run.mean(&run.body.nodes.velocity).x;
+    let v2 = mean(&run.body.nodes.velocity).x;
     assert!(r.contacts > 0 && r.sliding == r.contacts, "{r:?}");
     let mass: f64 = run.body.nodes.mass.iter().sum();
     let measured = (v2 - v1) / (steps as f64 * run.integrator.dt);
