@@ -58,6 +58,29 @@ fn quick_dynamic_cases_pass() {
     assert_pass(&validation::fracture::fracture_energy(Mode::Quick));
 }
 
+/// The 3D engine's cases 11–16 at their quick sizes (about 15 s on one thread).
+#[test]
+fn quick_3d_cases_pass() {
+    use validation::dim3;
+    for r in [
+        dim3::youngs_modulus_3d(Mode::Quick),
+        dim3::wave_speed_3d(Mode::Quick),
+        dim3::energy_3d(Mode::Quick),
+        dim3::fracture_energy_3d(Mode::Quick),
+        dim3::elastic_sphere_3d(Mode::Quick),
+        dim3::orientation_3d(Mode::Quick),
+    ] {
+        assert_pass(&r);
+    }
+}
+
+/// Case 17, the defect-free sphere crushed three times at 24 nodes per diameter (about 30 s on
+/// one thread): its quick size is its full one.
+#[test]
+fn quasi_static_3d_case_passes() {
+    assert_pass(&validation::dim3::quasi_static_3d(Mode::Quick));
+}
+
 /// Cases 7–9 at small resolutions (about 30 s on 2 cores). At 24–96 nodes per diameter the pole
 /// nodes of the gridded disk carry a large part of the load before the next row of nodes touches
 /// the cushion (docs/VERIFICATION.md), so these sizes are a smoke test of the machinery, not of

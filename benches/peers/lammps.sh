@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Side-by-side throughput of perigrain and LAMMPS's peridynamics package (pair_style peri/pmb)
 # on the reference problem: a disk of 256 nodes per diameter, horizon 3.015 spacings,
-# 51 433 nodes, 712 520 bonds, plain PMB velocity-Verlet steps without bond breaking.
+# 51 433 nodes, 712 520 bonds, plain PMB velocity-Verlet steps without bond breaking; or, with
+# SHAPE=sphere, a 3D sphere of N (default 64) spacings across on the body-centred cubic lattice.
 #
 #   benches/peers/lammps.sh               # defaults: STEPS=400 REPS=3 CORES="1 2" BIND=core
 #   STEPS=200 REPS=5 benches/peers/lammps.sh
+#   SHAPE=sphere STEPS=40 benches/peers/lammps.sh    # the 3D sphere (N=64: 11.6 M bonds)
 #
 # BIND is mpirun's --bind-to policy for the multi-core LAMMPS runs (core, none, ...); pinning
 # ranks to cores is right on a quiet machine but hurts badly when other jobs share the cores.
@@ -18,6 +20,8 @@ STEPS="${STEPS:-400}"
 REPS="${REPS:-3}"
 CORES="${CORES:-1 2}"
 BIND="${BIND:-core}"
+SHAPE="${SHAPE:-disk}"
+N="${N:-64}"
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
@@ -36,10 +40,16 @@ done
 [ -f "$INPUT" ] || die "missing LAMMPS input $INPUT"
 [[ "$STEPS" =~ ^[1-9][0-9]*$ ]] || die "STEPS must be a positive integer (got '$STEPS')"
 [[ "$REPS" =~ ^[1-9][0-9]*$ ]] || die "REPS must be a positive integer (got '$REPS')"
+[[ "$N" =~ ^[1-9][0-9]*$ ]] || die "N must be a positive integer (got '$N')"
+case "$SHAPE" in
+  disk) EXAMPLE=throughput; LMP_VARS=(-var shape disk -var n 256) ;;
+  sphere) EXAMPLE=sphere_throughput; LMP_VARS=(-var shape sphere -var n "$N") ;;
+  *) die "SHAPE must be disk or sphere (got '$SHAPE')" ;;
+esac
 
-echo "building examples/throughput (release) ..." >&2
-cargo build --release --quiet --example throughput --manifest-path "$ROOT/Cargo.toml"
-PERIGRAIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/throughput"
+echo "building examples/$EXAMPLE (release) ..." >&2
+cargo build --release --quiet --example "$EXAMPLE" --manifest-path "$ROOT/Cargo.toml"
+PERIGRAIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/$EXAMPLE"
 [ -x "$PERIGRAIN" ] || die "built example not found at $PERIGRAIN"
 
 # LAMMPS writes nothing with -log none, but run it in a scratch directory all the same.
@@ -50,7 +60,7 @@ median() { sort -g | awk '{ a[NR] = $1 } END { if (NR % 2) print a[(NR + 1) / 2]
 
 run_lammps() { # cores -> prints bond updates per second
   local cores="$1" out loop directed
-  local cmd=(lmp -in "$INPUT" -var shape disk -var n 256 -var steps "$STEPS" -log none -nocite)
+  local cmd=(lmp -in "$INPUT" "${LMP_VARS[@]}" -var steps "$STEPS" -log none -nocite)
   if [ "$cores" -gt 1 ]; then
     cmd=(mpirun --allow-run-as-root -np "$cores" --bind-to "$BIND" "${cmd[@]}")
   fi
@@ -69,7 +79,11 @@ run_lammps() { # cores -> prints bond updates per second
 
 run_perigrain() { # threads -> prints bond updates per second
   local line
-  line="$("$PERIGRAIN" --threads "$1" --steps "$STEPS" --scene "$HERE/disk_square.ron")" || die "perigrain failed on $1 thread(s)"
+  if [ "$SHAPE" = sphere ]; then
+    line="$("$PERIGRAIN" --threads "$1" --steps "$STEPS" --n "$N")" || die "perigrain failed on $1 thread(s)"
+  else
+    line="$("$PERIGRAIN" --threads "$1" --steps "$STEPS" --scene "$HERE/disk_square.ron")" || die "perigrain failed on $1 thread(s)"
+  fi
   echo "$line" >&2
   echo "$line" | sed -n 's/.* bonds=\([0-9]*\).*/\1/p' >"$WORK/perigrain_bonds"
   echo "$line" | sed -n 's/.*bond_updates_per_second=\([0-9.eE+-]*\).*/\1/p'
@@ -92,7 +106,7 @@ LMP_BONDS="$(cat "$WORK/lammps_bonds")"
 PG_BONDS="$(cat "$WORK/perigrain_bonds")"
 
 echo >&2
-echo "steps=$STEPS reps=$REPS bind=$BIND  LAMMPS total # of bonds (directed)=$LMP_BONDS -> $((LMP_BONDS / 2)) bonds; perigrain bonds=$PG_BONDS"
+echo "shape=$SHAPE steps=$STEPS reps=$REPS bind=$BIND  LAMMPS total # of bonds (directed)=$LMP_BONDS -> $((LMP_BONDS / 2)) bonds; perigrain bonds=$PG_BONDS"
 if [ "$((LMP_BONDS / 2))" != "$PG_BONDS" ] || [ "$((LMP_BONDS % 2))" != 0 ]; then
   echo "WARNING: the bond counts differ: the two codes do not solve the same problem" >&2
 fi

@@ -166,7 +166,10 @@ const DAMAGE_BYTES_PER_NODE: f64 = 0.4;
 fn check_study(path: &Path) -> anyhow::Result<i32> {
     use crate::study::{Study, TestKey};
     let study = Study::load(path)?;
-    let plan = study.plan()?;
+    if study.is_3d() {
+        return check_study_3d(path, &study);
+    }
+    let plan = study.plan().map_err(|e| e.with_path(path.into()))?;
     let tests = plan.tests();
     println!("study            {} ({})", study.name, path.display());
     println!(
@@ -240,6 +243,55 @@ fn check_study(path: &Path) -> anyhow::Result<i32> {
     println!(
         "disk             about {:.1} MB of damage fields",
         nodes_total * DAMAGE_BYTES_PER_NODE / 1e6
+    );
+    Ok(0)
+}
+
+/// `perigrain check STUDY` for a study of 3D scenes: validates it (every point's scene, the axes
+/// a 3D study can sweep) and prints its points with their node counts, penny counts and memory,
+/// the tests, and the disk space of their damage fields (a byte per node).
+fn check_study_3d(path: &Path, study: &crate::study::Study) -> anyhow::Result<i32> {
+    use crate::dim3::scene::Defects3;
+    let plan = study.plan3().map_err(|e| e.with_path(path.into()))?;
+    let tests = plan.tests();
+    println!("study            {} ({}, 3D)", study.name, path.display());
+    println!(
+        "tests            {} ({} points × {} samples, {} defect-free references)",
+        tests.len(),
+        plan.points.len(),
+        study.samples,
+        plan.references.len()
+    );
+    let mut nodes_total = 0.0;
+    for p in &plan.points {
+        let (nodes, halves, bytes) = p.scene.footprint();
+        nodes_total += nodes * f64::from(study.samples);
+        let pennies = match &p.scene.defects {
+            Defects3::Random {
+                d_over_d0,
+                count_at_d0,
+                ..
+            } => format!(
+                "{:.1} pennies in the cube on average",
+                count_at_d0 * d_over_d0.powi(3)
+            ),
+            Defects3::List(list) => format!("{} pennies", list.len()),
+            Defects3::None => "no pennies".into(),
+        };
+        println!(
+            "point {:>3}        {:<28} about {nodes:.0} nodes, {:.3e} bond halves, {:.2} GiB; {pennies}",
+            p.index,
+            p.label,
+            halves,
+            bytes / f64::from(1u32 << 30)
+        );
+    }
+    println!(
+        "disk             about {:.1} MB of damage fields (a byte per node)",
+        nodes_total / 1e6
+    );
+    println!(
+        "time             not estimated for 3D scenes: `perigrain check` on the base scene gives its steps to 1% of closing"
     );
     Ok(0)
 }

@@ -46,7 +46,8 @@ enum Command {
     Extract(extract::ExtractArgs),
     /// Draw a study's damage field (a 16-bit PNG of `DIR/damage/`) as a picture to look at.
     Preview(preview::PreviewArgs),
-    /// Run the verification suite: measured vs expected for ten cases, validation.json and plots.
+    /// Run the verification suite: measured vs expected for seventeen cases (ten 2D, seven 3D),
+    /// validation.json and plots.
     Validate(validate::ValidateArgs),
 }
 

@@ -102,17 +102,20 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<i32> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&s.name));
-    let plan = match s.plan() {
-        Ok(p) => p,
-        Err(e) => return Ok(fail(&e)),
-    };
     let opts = study::RunOptions {
         threads: args.threads,
         jobs: args.jobs,
         shard,
         quiet: args.quiet,
     };
-    let r = match study::run_study(&plan, &out, &opts) {
+    let ran = if s.is_3d() {
+        s.plan3()
+            .and_then(|plan| study::run_study(&plan, &out, &opts))
+    } else {
+        s.plan()
+            .and_then(|plan| study::run_study(&plan, &out, &opts))
+    };
+    let r = match ran {
         Ok(r) => r,
         Err(e) => return Ok(fail(&e)),
     };
@@ -152,6 +155,19 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
         Ok(l) => l,
         Err(e) => return Ok(fail(&e)),
     };
+    let is_3d = dirs
+        .first()
+        .and_then(|d| study::runner::read_folder_study(d).ok())
+        .is_some_and(|s| s.is_3d());
+    if is_3d {
+        return Ok(match crate::study::report3d::make_report3(dirs, out) {
+            Ok(f) => {
+                print_report3(out, &f);
+                0
+            }
+            Err(e) => fail(&e),
+        });
+    }
     let r = match study::make_report(dirs, out) {
         Ok(r) => r,
         Err(e) => return Ok(fail(&e)),
@@ -217,4 +233,47 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
         );
     }
     Ok(0)
+}
+
+/// The command line's summary of a 3D study's report.
+fn print_report3(out: &Path, f: &crate::study::report3d::Fits3) {
+    println!(
+        "report            {} ({} of {} tests, {} failed; 3D)",
+        out.join("report.md").display(),
+        f.tests_done,
+        f.tests_expected,
+        f.tests_failed
+    );
+    for r in &f.references {
+        println!(
+            "sigma_th          {:.6e} Pa (reference {}, peak force {:.6e} N)",
+            r.sigma_th, r.reference, r.peak_force
+        );
+    }
+    for l in &f.size_effect {
+        println!(
+            "size effect       {}: exponent {:.4} [{:.4}, {:.4}] (95%, t), [{:.4}, {:.4}] (bootstrap)",
+            l.series,
+            l.exponent,
+            l.exponent_ci95_t[0],
+            l.exponent_ci95_t[1],
+            l.exponent_ci95_bootstrap.lo,
+            l.exponent_ci95_bootstrap.hi
+        );
+    }
+    for p in &f.points {
+        let m = |w: &Option<study::report::WeibullFit>| {
+            w.as_ref()
+                .map_or("-".to_string(), |w| format!("{:.2}", w.m))
+        };
+        println!(
+            "{:<17} sigma_t/sigma_th {:.4}, Weibull m {} (regression) {} (MLE), fragments {:.2}, mean fragment volume {:.4}",
+            p.label,
+            p.mean_sigma_ratio,
+            m(&p.weibull_regression),
+            m(&p.weibull_mle),
+            p.mean_fragment_count,
+            p.mean_fragment_volume_ratio
+        );
+    }
 }

@@ -16,7 +16,7 @@ pub struct ValidateArgs {
     /// Small, fast versions of the cases (what the test suite runs).
     #[arg(long)]
     pub quick: bool,
-    /// Run only these cases (numbers 1–10, comma-separated).
+    /// Run only these cases (numbers 1–17, comma-separated; 11–17 are the 3D engine's).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<u32>,
     /// Threads (default: one per core).

@@ -3,6 +3,8 @@
 //! refuses unknown fields; units SI, forces in N), told apart by its name, which ron checks: a
 //! 2D scene read as a 3D one fails on the name, and the command line then reads it as 2D.
 
+use std::path::Path;
+
 use glam::{DQuat, DVec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -695,4 +697,59 @@ pub fn is_3d(text: &str) -> bool {
     }
     rest.strip_prefix("Scene3D")
         .is_some_and(|r| r.trim_start().starts_with('('))
+}
+
+/// Bytes read to tell a 3D scene from a 2D one: its first word follows at most the comments of
+/// its head.
+const SNIFF_BYTES: u64 = 64 << 10;
+
+/// Whether the scene file at `path` is a 3D scene, from its first [`SNIFF_BYTES`] (so a device
+/// or a huge file given by mistake is not read whole here). A file that cannot be read is left
+/// to the 2D reader, which reports it.
+pub fn is_3d_file(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(SNIFF_BYTES).read_to_end(&mut head))
+        .is_ok_and(|_| {
+            let valid = match std::str::from_utf8(&head) {
+                Ok(t) => t,
+                // A multi-byte character cut at the end of the head.
+                Err(e) => std::str::from_utf8(&head[..e.valid_up_to()]).expect("valid prefix"),
+            };
+            crate::dim3::scene::is_3d(valid)
+        })
+}
+
+/// Reads the 3D scene at `path`, with the 2D reader's size limit.
+///
+/// # Errors
+/// [`SceneError::Read`] for a file that cannot be read or is too large or not text, and
+/// [`from_str`]'s errors.
+pub fn load(path: &Path) -> Result<Scene3D, SceneError> {
+    use std::io::Read;
+    let read_error = |source| crate::scene::SceneError::Read {
+        path: path.into(),
+        source,
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| {
+            f.take(crate::scene::MAX_SCENE_BYTES + 1)
+                .read_to_end(&mut bytes)
+        })
+        .map_err(read_error)?;
+    if bytes.len() as u64 > crate::scene::MAX_SCENE_BYTES {
+        return Err(read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "larger than 16 MiB, expected a scene of a few kB",
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        read_error(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text ({e})"),
+        ))
+    })?;
+    crate::dim3::scene::from_str(&text).map_err(|e| e.with_path(path.into()))
 }

@@ -6,14 +6,17 @@ use std::path::PathBuf;
 
 use super::StudyError;
 use super::runner::{damage_path, read_folder_study};
-use super::spec::{Plan, TestKey};
+use super::spec::{PlanOf, Study, TestKey};
 use super::table::{self, REFERENCES_CSV, TESTS_CSV, TestRow};
 
-/// The merged content of study folders.
+/// The merged content of study folders of 2D scenes.
+pub type Merged = MergedOf<crate::scene::Scene>;
+
+/// The merged content of study folders, whatever the kind of their scenes (`S`).
 #[derive(Debug, Clone)]
-pub struct Merged {
+pub struct MergedOf<S> {
     /// The study.
-    pub plan: Plan,
+    pub plan: PlanOf<S>,
     /// Reference rows, by reference index.
     pub references: Vec<TestRow>,
     /// Sample rows, in canonical order (point, sample).
@@ -30,6 +33,19 @@ pub struct Merged {
 /// # Errors
 /// [`StudyError::Merge`] for folders of different studies or conflicting rows; I/O errors.
 pub fn merge(dirs: &[PathBuf]) -> Result<Merged, StudyError> {
+    merge_with(dirs, Study::plan, damage_path)
+}
+
+/// [`merge`] for any kind of scene: `plan` expands the study, `field_path` names a test's
+/// damage field inside a folder.
+///
+/// # Errors
+/// As [`merge`].
+pub fn merge_with<S>(
+    dirs: &[PathBuf],
+    plan: impl Fn(&Study) -> Result<PlanOf<S>, StudyError>,
+    field_path: impl Fn(TestKey) -> PathBuf,
+) -> Result<MergedOf<S>, StudyError> {
     let Some(first) = dirs.first() else {
         return Err(StudyError::Merge("no study folder given".into()));
     };
@@ -61,15 +77,15 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, StudyError> {
                     }
                     continue;
                 }
-                if dir.join(damage_path(key)).is_file() {
+                if dir.join(field_path(key)).is_file() {
                     damage.insert(key, dir.clone());
                 }
                 map.insert(key, row);
             }
         }
     }
-    let plan = study.plan()?;
-    Ok(Merged {
+    let plan = plan(&study)?;
+    Ok(MergedOf {
         plan,
         references: refs.into_values().collect(),
         rows: rows.into_values().collect(),

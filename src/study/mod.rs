@@ -9,7 +9,7 @@
 //! | `study.ron` | the study, its base scene inlined (a rerun must match it) |
 //! | `shard` | `K/N`, the shard this folder holds (`1/1` unsharded) |
 //! | `references.csv`, `tests.csv` | one row per finished test ([`table::TestRow`]), appended and fsync'd |
-//! | `damage/*.png` | every test's damage field ([`damage::DamageField`]) |
+//! | `damage/*.png` | every test's damage field ([`damage::DamageField`]); `damage/*.damage3` in a study of 3D scenes ([`dim3::Damage3`]) |
 //! | `fits.json`, `report.md`, `figures/*.{png,svg}` | the analyses ([`report`]) |
 //! | `.lock` | the lock a running study holds |
 
@@ -18,9 +18,11 @@ pub mod comminution;
 pub mod comminution_report;
 pub mod crack_report;
 pub mod damage;
+pub mod dim3;
 pub mod figures;
-mod merge;
+pub mod merge;
 pub mod report;
+pub mod report3d;
 pub mod runner;
 pub mod spec;
 pub mod stats;

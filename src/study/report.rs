@@ -19,7 +19,7 @@ use super::comminution_report;
 use super::crack_report::{self, CrackPointFit, CrackTest};
 use super::damage::DamageField;
 use super::figures::{self, WeibullPanel};
-pub use super::merge::{Merged, merge};
+pub use super::merge::{Merged, MergedOf, merge};
 use super::runner::{DAMAGE_DIR, SHARD_FILE, STUDY_RON, damage_path, study_text};
 use super::spec::{Analysis, Point, Reference, TestKey, sample_seed};
 use super::stats::{self, Interval, LinearFit, Weibull};
@@ -295,7 +295,11 @@ fn damage_analysis(m: &Merged, thresholds: &[f64], t_scene: f64) -> BTreeMap<Tes
         .collect()
 }
 
-fn weibull_fits(x: &[f64], b: u32, seed: u64) -> (Option<WeibullFit>, Option<WeibullFit>) {
+pub(crate) fn weibull_fits(
+    x: &[f64],
+    b: u32,
+    seed: u64,
+) -> (Option<WeibullFit>, Option<WeibullFit>) {
     let reg = stats::weibull_regression(x).map(|(w, fit): (Weibull, LinearFit)| {
         let ci = stats::bootstrap(x, b, seed, 2, |s| {
             stats::weibull_regression(s).map(|(w, _)| vec![w.m, w.sigma_w])
@@ -564,53 +568,87 @@ fn common_value(values: impl Iterator<Item = f64>) -> Option<f64> {
 /// Groups points by their values on every axis but the first and fits the power law over the
 /// first axis in each group.
 fn power_laws(m: &Merged, points: &[PointFit]) -> Vec<PowerLaw> {
-    let study = &m.plan.study;
+    let sizes = points.iter().map(|fit| SizePoint {
+        point: fit.point,
+        x: fit.values.first().copied().unwrap_or(f64::NAN),
+        mean_sigma_ratio: fit.mean_sigma_ratio,
+        sigma_th: fit.sigma_th,
+    });
+    size_effect(&m.plan, sizes, &m.rows)
+}
+
+/// The power laws of a study's strength over its first axis when that is a size axis: the
+/// points (`sizes`, in the plan's order) grouped by their values on the other axes, a law each.
+pub(crate) fn size_effect<S>(
+    plan: &super::spec::PlanOf<S>,
+    sizes: impl Iterator<Item = SizePoint>,
+    rows: &[TestRow],
+) -> Vec<PowerLaw> {
+    let study = &plan.study;
     let Some(first) = study.sweep.first().filter(|a| a.is_scale()) else {
         return Vec::new();
     };
-    let mut groups: BTreeMap<String, Vec<&PointFit>> = BTreeMap::new();
-    for (p, fit) in m.plan.points.iter().zip(points) {
-        groups.entry(p.series.clone()).or_default().push(fit);
+    let mut groups: BTreeMap<String, Vec<SizePoint>> = BTreeMap::new();
+    for (p, size) in plan.points.iter().zip(sizes) {
+        groups.entry(p.series.clone()).or_default().push(size);
     }
     groups
         .into_iter()
-        .filter_map(|(series, pts)| {
-            let pts: Vec<&PointFit> = pts
-                .into_iter()
-                .filter(|p| p.mean_sigma_ratio > 0.0 && p.values[0] > 0.0)
-                .collect();
-            let x: Vec<f64> = pts.iter().map(|p| p.values[0].ln()).collect();
-            let y: Vec<f64> = pts.iter().map(|p| p.mean_sigma_ratio.ln()).collect();
-            let fit = stats::linear_fit(&x, &y)?;
-            // Bootstrap: resample each point's tests, refit the log–log means.
-            let ratios: Vec<Vec<f64>> = pts
-                .iter()
-                .map(|p| {
-                    m.rows
-                        .iter()
-                        .filter(|r| r.point == p.point && r.ok())
-                        .map(|r| r.sigma_t / p.sigma_th)
-                        .collect()
-                })
-                .collect();
-            let seed = sample_seed(study.seed ^ 0x5171_E0FF_u64, 0, 0);
-            let ci = bootstrap_power_law(&x, &ratios, study.bootstrap, seed);
-            Some(PowerLaw {
-                series: if series.is_empty() {
-                    "all".into()
-                } else {
-                    series
-                },
-                x_axis: first.name().into(),
-                points: fit.n,
-                exponent: fit.slope,
-                exponent_ci95_t: fit.slope_ci95,
-                exponent_ci95_bootstrap: ci,
-                prefactor: fit.intercept.exp(),
-                r2: fit.r2,
-            })
-        })
+        .filter_map(|(series, pts)| power_law(series, first.name(), &pts, rows, study))
         .collect()
+}
+
+/// A point of a power-law fit: its index, its value on the size axis, its mean `σ_t/σ_th` and
+/// the `σ_th` its tests are divided by.
+pub(crate) struct SizePoint {
+    pub point: usize,
+    pub x: f64,
+    pub mean_sigma_ratio: f64,
+    pub sigma_th: f64,
+}
+
+/// The power law `mean σ_t/σ_th = A·x^b` over the points of one series, with the Student-t
+/// interval of `b` and its bootstrap (each point's successful tests in `rows` resampled).
+fn power_law(
+    series: String,
+    x_axis: &str,
+    points: &[SizePoint],
+    rows: &[TestRow],
+    study: &super::Study,
+) -> Option<PowerLaw> {
+    let pts: Vec<&SizePoint> = points
+        .iter()
+        .filter(|p| p.mean_sigma_ratio > 0.0 && p.x > 0.0)
+        .collect();
+    let x: Vec<f64> = pts.iter().map(|p| p.x.ln()).collect();
+    let y: Vec<f64> = pts.iter().map(|p| p.mean_sigma_ratio.ln()).collect();
+    let fit = stats::linear_fit(&x, &y)?;
+    // Bootstrap: resample each point's tests, refit the log–log means.
+    let ratios: Vec<Vec<f64>> = pts
+        .iter()
+        .map(|p| {
+            rows.iter()
+                .filter(|r| r.point == p.point && r.ok())
+                .map(|r| r.sigma_t / p.sigma_th)
+                .collect()
+        })
+        .collect();
+    let seed = sample_seed(study.seed ^ 0x5171_E0FF_u64, 0, 0);
+    let ci = bootstrap_power_law(&x, &ratios, study.bootstrap, seed);
+    Some(PowerLaw {
+        series: if series.is_empty() {
+            "all".into()
+        } else {
+            series
+        },
+        x_axis: x_axis.into(),
+        points: fit.n,
+        exponent: fit.slope,
+        exponent_ci95_t: fit.slope_ci95,
+        exponent_ci95_bootstrap: ci,
+        prefactor: fit.intercept.exp(),
+        r2: fit.r2,
+    })
 }
 
 fn bootstrap_power_law(x: &[f64], ratios: &[Vec<f64>], b: u32, seed: u64) -> Interval {
@@ -646,29 +684,7 @@ fn bootstrap_power_law(x: &[f64], ratios: &[Vec<f64>], b: u32, seed: u64) -> Int
 /// [`merge`]'s errors, I/O and drawing errors.
 pub fn make_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, StudyError> {
     let m = merge(dirs)?;
-    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    let in_place = dirs.len() == 1 && same(&dirs[0], out);
-    if !in_place {
-        if dirs.iter().any(|d| same(d, out)) {
-            return Err(StudyError::Merge(format!(
-                "the output folder {} is one of the folders merged; give another --out",
-                out.display()
-            )));
-        }
-        std::fs::create_dir_all(out.join(DAMAGE_DIR)).map_err(|e| StudyError::io(out, e))?;
-        write_atomic(&out.join(STUDY_RON), study_text(&m.plan.study).as_bytes())?;
-        write_atomic(&out.join(SHARD_FILE), b"merged\n")?;
-        table::write_rows(&out.join(REFERENCES_CSV), &m.references)?;
-        table::write_rows(&out.join(TESTS_CSV), &m.rows)?;
-        for (key, dir) in &m.damage {
-            let (from, to) = (dir.join(damage_path(*key)), out.join(damage_path(*key)));
-            let bytes = std::fs::read(&from).map_err(|e| StudyError::io(&from, e))?;
-            write_atomic(&to, &bytes)?;
-        }
-    }
+    write_merged(dirs, out, &m, damage_path)?;
     let (fits, pooled) = fits(&m);
     let json = serde_json::to_string_pretty(&fits).expect("fits serialize");
     write_atomic(&out.join("fits.json"), format!("{json}\n").as_bytes())?;
@@ -711,6 +727,43 @@ pub fn make_report(dirs: &[PathBuf], out: &Path) -> Result<ReportSummary, StudyE
         fits,
         out: out.into(),
     })
+}
+
+/// Writes the merged study of `dirs` into `out` (study, rows and the damage fields, named by
+/// `field_path`), unless `out` is the one folder given.
+///
+/// # Errors
+/// `out` being one of several folders merged; I/O errors.
+pub(crate) fn write_merged<S>(
+    dirs: &[PathBuf],
+    out: &Path,
+    m: &MergedOf<S>,
+    field_path: impl Fn(TestKey) -> PathBuf,
+) -> Result<(), StudyError> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if dirs.len() == 1 && same(&dirs[0], out) {
+        return Ok(());
+    }
+    if dirs.iter().any(|d| same(d, out)) {
+        return Err(StudyError::Merge(format!(
+            "the output folder {} is one of the folders merged; give another --out",
+            out.display()
+        )));
+    }
+    std::fs::create_dir_all(out.join(DAMAGE_DIR)).map_err(|e| StudyError::io(out, e))?;
+    write_atomic(&out.join(STUDY_RON), study_text(&m.plan.study).as_bytes())?;
+    write_atomic(&out.join(SHARD_FILE), b"merged\n")?;
+    table::write_rows(&out.join(REFERENCES_CSV), &m.references)?;
+    table::write_rows(&out.join(TESTS_CSV), &m.rows)?;
+    for (key, dir) in &m.damage {
+        let (from, to) = (dir.join(field_path(*key)), out.join(field_path(*key)));
+        let bytes = std::fs::read(&from).map_err(|e| StudyError::io(&from, e))?;
+        write_atomic(&to, &bytes)?;
+    }
+    Ok(())
 }
 
 /// A series of a figure: its label, its points and their error bars.
@@ -1019,7 +1072,7 @@ fn resolutions(m: &Merged) -> String {
     r.iter().map(u32::to_string).collect::<Vec<_>>().join(", ")
 }
 
-fn fmt_ci(i: &Interval) -> String {
+pub(crate) fn fmt_ci(i: &Interval) -> String {
     if i.lo.is_finite() && i.hi.is_finite() {
         format!("[{:.3}, {:.3}]", i.lo, i.hi)
     } else {

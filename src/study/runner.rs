@@ -17,7 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::StudyError;
 use super::damage::DamageField;
-use super::spec::{Plan, Reference, Study, TestKey};
+use super::spec::{Plan, PlanOf, Reference, Study, StudyScene, TestKey};
 use super::table::{self, Appender, REFERENCES_CSV, StudyLock, TESTS_CSV, TestRow};
 use crate::components::{Defect, Lattice};
 use crate::discretize::segments_cross;
@@ -74,6 +74,41 @@ pub struct RunReport {
     pub wall_seconds: f64,
 }
 
+/// What the runner needs of a study's scenes, 2D or 3D: how to run one test and keep the
+/// damage field it leaves.
+pub trait StudyTest: StudyScene + Send + Sync {
+    /// The damage field a test leaves.
+    type Field: Send;
+    /// Runs one test on the current rayon pool; returns its row and its damage field (none if
+    /// the test could not be built). A panic in the engine becomes a failed row.
+    fn run_test(
+        plan: &PlanOf<Self>,
+        key: TestKey,
+        sigma_th: f64,
+        threads: usize,
+    ) -> (TestRow, Option<Self::Field>);
+    /// Writes a test's damage field into the study folder `dir`, atomically.
+    ///
+    /// # Errors
+    /// I/O errors.
+    fn write_field(field: &Self::Field, dir: &Path, key: TestKey) -> Result<(), StudyError>;
+}
+
+impl StudyTest for crate::scene::Scene {
+    type Field = DamageField;
+    fn run_test(
+        plan: &Plan,
+        key: TestKey,
+        sigma_th: f64,
+        threads: usize,
+    ) -> (TestRow, Option<DamageField>) {
+        run_test(plan, key, sigma_th, threads)
+    }
+    fn write_field(field: &DamageField, dir: &Path, key: TestKey) -> Result<(), StudyError> {
+        field.write_png(&dir.join(damage_path(key)))
+    }
+}
+
 /// The damage-field file of a test, relative to the study folder.
 pub fn damage_path(key: TestKey) -> PathBuf {
     let name = match key {
@@ -111,7 +146,11 @@ pub fn read_folder_study(dir: &Path) -> Result<Study, StudyError> {
 /// # Errors
 /// [`StudyError::Locked`] if another study holds the folder, [`StudyError::Mismatch`] if the
 /// folder holds another study or shard, I/O errors. Failed tests are rows, not errors.
-pub fn run_study(plan: &Plan, dir: &Path, opts: &RunOptions) -> Result<RunReport, StudyError> {
+pub fn run_study<S: StudyTest>(
+    plan: &PlanOf<S>,
+    dir: &Path,
+    opts: &RunOptions,
+) -> Result<RunReport, StudyError> {
     let start = Instant::now();
     let (k, n) = opts.shard;
     if n == 0 || k == 0 || k > n {
@@ -352,8 +391,8 @@ impl Progress {
 /// calling thread, in completion order. The first error of a sink or a damage-field write stops
 /// the workers taking new tests and is returned once the tests in flight are done.
 #[allow(clippy::too_many_arguments, reason = "one private call site per phase")]
-fn run_parallel(
-    plan: &Plan,
+fn run_parallel<S: StudyTest>(
+    plan: &PlanOf<S>,
     dir: &Path,
     todo: &[TestKey],
     jobs: usize,
@@ -395,9 +434,10 @@ fn run_parallel(
                         TestKey::Sample { point, .. } => *sigma_th.get(&point).unwrap_or(&f64::NAN),
                         TestKey::Reference(_) => f64::NAN,
                     };
-                    let (row, field) = pool.install(|| run_test(plan, key, th, threads_per_test));
+                    let (row, field) =
+                        pool.install(|| S::run_test(plan, key, th, threads_per_test));
                     let written = match field {
-                        Some(f) => f.write_png(&dir.join(damage_path(key))),
+                        Some(f) => S::write_field(&f, dir, key),
                         None => Ok(()),
                     };
                     if tx.send(written.map(|()| row)).is_err() {

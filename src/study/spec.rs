@@ -88,6 +88,8 @@ pub enum Base {
     Path(String),
     /// A scene written in the study.
     Inline(Box<Scene>),
+    /// A 3D scene (`Scene3D(…)`) written in the study: what a `Path` to a 3D scene file becomes.
+    Inline3D(Box<crate::dim3::Scene3D>),
 }
 
 /// One swept parameter and its values.
@@ -484,9 +486,12 @@ impl Analysis {
     }
 }
 
-/// One point of the sweep.
+/// One point of the sweep of a 2D study.
+pub type Point = PointOf<Scene>;
+
+/// One point of the sweep, on scenes of type `S` (2D [`Scene`] or 3D `Scene3D`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Point {
+pub struct PointOf<S> {
     /// Index in the plan (first axis slowest).
     pub index: usize,
     /// Its value on each axis.
@@ -494,7 +499,7 @@ pub struct Point {
     /// Index of its value on the `D/D0` axis (0 without one): what sample seeds derive from.
     pub size_index: usize,
     /// The scene of its samples (seed set per sample).
-    pub scene: Scene,
+    pub scene: S,
     /// Index of its reference test (`None` with [`Reference::Value`]).
     pub reference: Option<usize>,
     /// Its values on the axes with more than one value, e.g. `D/D0=0.2` (`base` without any).
@@ -504,7 +509,7 @@ pub struct Point {
     pub series: String,
 }
 
-impl Point {
+impl<S: StudyScene> PointOf<S> {
     /// Its loading angle (degrees; 0 without a `LoadingAngle` axis).
     pub fn loading_angle(&self) -> f64 {
         self.values
@@ -518,10 +523,7 @@ impl Point {
 
     /// `D/D0` of its defect population (`None` without random defects).
     pub fn d_over_d0(&self) -> Option<f64> {
-        match self.scene.defects {
-            Defects::Random { d_over_d0, .. } => Some(d_over_d0),
-            _ => None,
-        }
+        self.scene.d_over_d0()
     }
 }
 
@@ -539,15 +541,82 @@ pub enum TestKey {
     },
 }
 
-/// A study expanded: its points, reference scenes and sample tests in canonical order.
+/// A 2D study expanded.
+pub type Plan = PlanOf<Scene>;
+
+/// A study of 3D scenes expanded.
+pub type Plan3 = PlanOf<crate::dim3::Scene3D>;
+
+/// A study expanded: its points, reference scenes and sample tests in canonical order, on scenes
+/// of type `S`.
 #[derive(Debug, Clone)]
-pub struct Plan {
+pub struct PlanOf<S> {
     /// The study, with its base scene inlined.
     pub study: Study,
     /// The points.
-    pub points: Vec<Point>,
+    pub points: Vec<PointOf<S>>,
     /// The defect-free reference scenes.
-    pub references: Vec<Scene>,
+    pub references: Vec<S>,
+}
+
+/// What the sweep expansion and the sample draws need of a scene, 2D or 3D.
+pub trait StudyScene: Clone + PartialEq {
+    /// Sets one axis value, or says why this scene cannot take it.
+    fn apply(&mut self, value: &AxisValue) -> Result<(), String>;
+    /// The scene's own validation, as a message.
+    fn check(&self) -> Result<(), String>;
+    /// The same test without defects, seed 0 and no name: a reference test.
+    fn defect_free(&self) -> Self;
+    /// Sets the scene's name.
+    fn set_name(&mut self, name: String);
+    /// The scene's name.
+    fn name(&self) -> &str;
+    /// Sets the seed of its random draws.
+    fn set_seed(&mut self, seed: u64);
+    /// `D/D0` of its random defect population.
+    fn d_over_d0(&self) -> Option<f64>;
+    /// Turns a sample under [`Orientation::Random`] (the seed already set), keeping a loading
+    /// angle's turn.
+    fn orient_sample(&mut self, loading_angle: f64);
+}
+
+impl StudyScene for Scene {
+    fn apply(&mut self, value: &AxisValue) -> Result<(), String> {
+        value.apply(self)
+    }
+    fn check(&self) -> Result<(), String> {
+        self.validate().map_err(|e| e.to_string())
+    }
+    fn defect_free(&self) -> Self {
+        let mut r = self.clone();
+        r.defects = Defects::None;
+        r.seed = 0;
+        r.name = String::new();
+        r
+    }
+    fn set_name(&mut self, name: String) {
+        self.name = name;
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn set_seed(&mut self, seed: u64) {
+        self.seed = seed;
+    }
+    fn d_over_d0(&self) -> Option<f64> {
+        match self.defects {
+            Defects::Random { d_over_d0, .. } => Some(d_over_d0),
+            _ => None,
+        }
+    }
+    fn orient_sample(&mut self, loading_angle: f64) {
+        // The sample's own angle replaces the point's grid rotation but not a loading
+        // angle's turn: the particle at θ stays the particle at 0 turned by −θ.
+        let seed = self.seed;
+        if let Body::Disk { grid_rotation, .. } = &mut self.body {
+            *grid_rotation = add_degrees(sample_rotation(seed), -loading_angle);
+        }
+    }
 }
 
 /// The seed of sample `sample` at size index `size_index` of a study seeded `study_seed`:
@@ -604,19 +673,36 @@ impl Study {
             source,
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Study::from_str(&text, |p| {
-            crate::scene::load(&dir.join(p)).map_err(Box::new)
+        Study::from_str_any(&text, |p| {
+            let file = dir.join(p);
+            if crate::dim3::scene::is_3d_file(&file) {
+                crate::dim3::scene::load(&file).map(|s| Base::Inline3D(Box::new(s)))
+            } else {
+                crate::scene::load(&file).map(|s| Base::Inline(Box::new(s)))
+            }
+            .map_err(Box::new)
         })
         .map_err(|e| e.with_path(path.into()))
     }
 
-    /// Parses a study; `base` loads a `Base::Path` scene.
+    /// Parses a study; `base` loads a `Base::Path` scene (2D).
     ///
     /// # Errors
     /// As [`Study::load`].
     pub fn from_str(
         text: &str,
         base: impl Fn(&str) -> Result<Scene, Box<SceneError>>,
+    ) -> Result<Study, StudyError> {
+        Study::from_str_any(text, |p| base(p).map(|s| Base::Inline(Box::new(s))))
+    }
+
+    /// Parses a study; `base` loads a `Base::Path` scene as an inline base, 2D or 3D.
+    ///
+    /// # Errors
+    /// As [`Study::load`].
+    pub fn from_str_any(
+        text: &str,
+        base: impl Fn(&str) -> Result<Base, Box<SceneError>>,
     ) -> Result<Study, StudyError> {
         let mut study: Study = crate::scene::ron_options()
             .from_str(text)
@@ -625,28 +711,81 @@ impl Study {
                 source: Box::new(source),
             })?;
         match &mut study.base {
-            Base::Path(p) => {
-                study.base = Base::Inline(Box::new(base(p).map_err(StudyError::Base)?));
-            }
+            Base::Path(p) => study.base = base(p).map_err(StudyError::Base)?,
             Base::Inline(scene) => scene.migrate(),
+            Base::Inline3D(_) => {}
         }
-        study.plan()?;
+        if study.is_3d() {
+            study.plan3()?;
+        } else {
+            study.plan()?;
+        }
         Ok(study)
     }
 
-    /// The base scene (after [`Study::from_str`], always inline).
+    /// Whether the base scene is a 3D one (`Scene3D`), whose plan is [`Study::plan3`]'s.
+    pub fn is_3d(&self) -> bool {
+        matches!(self.base, Base::Inline3D(_))
+    }
+
+    /// The base scene of a 2D study (after [`Study::from_str`], always inline).
+    ///
+    /// # Panics
+    /// On a 3D study ([`Study::is_3d`]), whose plan is refused by [`Study::plan`] first.
     pub fn base_scene(&self) -> &Scene {
         match &self.base {
             Base::Inline(s) => s,
+            Base::Inline3D(_) => panic!("a 3D study has no 2D base scene"),
             Base::Path(p) => panic!("base scene {p} not resolved"),
         }
     }
 
-    /// Checks the study and expands it.
+    /// Checks a study with a 3D base and expands it (the tests it runs are
+    /// [`super::dim3`]'s).
+    ///
+    /// # Errors
+    /// [`StudyError::Invalid`] naming the field at fault, [`StudyError::Base`] for a bad base.
+    pub fn plan3(&self) -> Result<Plan3, StudyError> {
+        self.check_common()?;
+        let Base::Inline3D(base) = &self.base else {
+            return Err(invalid(
+                "base",
+                "a 2D scene: expected a 3D scene (`Scene3D`)",
+            ));
+        };
+        base.validate().map_err(|e| StudyError::Base(Box::new(e)))?;
+        self.expand((**base).clone())
+    }
+
+    /// Checks the study and expands it (a 2D study).
     ///
     /// # Errors
     /// [`StudyError::Invalid`] naming the field at fault.
     pub fn plan(&self) -> Result<Plan, StudyError> {
+        self.check_common()?;
+        let base = match &self.base {
+            Base::Inline(s) => (**s).clone(),
+            Base::Inline3D(_) => {
+                return Err(invalid(
+                    "base",
+                    "a 3D scene (`Scene3D`): this command takes 2D studies only",
+                ));
+            }
+            Base::Path(p) => return Err(invalid("base", format!("scene {p} not loaded"))),
+        };
+        base.validate().map_err(|e| StudyError::Base(Box::new(e)))?;
+        if self.orientation == Orientation::Random && !matches!(base.body, Body::Disk { .. }) {
+            return Err(invalid(
+                "orientation",
+                "Random turns a disk's grid: needs a base scene with a `Disk` body",
+            ));
+        }
+        self.expand(base)
+    }
+
+    /// The checks every study passes, 2D or 3D: version, name, counts, thresholds, reference,
+    /// and the sweep's shape.
+    pub(crate) fn check_common(&self) -> Result<(), StudyError> {
         if self.version != STUDY_VERSION {
             return Err(invalid(
                 "version",
@@ -671,11 +810,6 @@ impl Study {
         if self.bootstrap > 1_000_000 {
             return Err(invalid("bootstrap", "expected at most 1000000 resamples"));
         }
-        let base = match &self.base {
-            Base::Inline(s) => (**s).clone(),
-            Base::Path(p) => return Err(invalid("base", format!("scene {p} not loaded"))),
-        };
-        base.validate().map_err(|e| StudyError::Base(Box::new(e)))?;
         let t = self.thresholds.values();
         if t.is_empty() || t.iter().any(|&x| !(x > 0.0 && x < 1.0)) {
             return Err(invalid(
@@ -689,12 +823,6 @@ impl Study {
             return Err(invalid(
                 "reference",
                 format!("expected σ_th > 0 Pa, got {v}"),
-            ));
-        }
-        if self.orientation == Orientation::Random && !matches!(base.body, Body::Disk { .. }) {
-            return Err(invalid(
-                "orientation",
-                "Random turns a disk's grid: needs a base scene with a `Disk` body",
             ));
         }
         let mut seen = Vec::new();
@@ -716,8 +844,14 @@ impl Study {
                 format!("{count} points, expected at most 100000"),
             ));
         }
+        Ok(())
+    }
+
+    /// The points and references of the sweep over `base`.
+    pub(crate) fn expand<S: StudyScene>(&self, base: S) -> Result<PlanOf<S>, StudyError> {
+        let count: usize = self.sweep.iter().map(Axis::len).product();
         let mut points = Vec::with_capacity(count);
-        let mut references: Vec<Scene> = Vec::new();
+        let mut references: Vec<S> = Vec::new();
         for index in 0..count {
             // Mixed-radix digits, first axis slowest.
             let mut rest = index;
@@ -741,24 +875,21 @@ impl Study {
             let mut order: Vec<usize> = (0..values.len()).collect();
             order.sort_by_key(|&k| matches!(values[k], AxisValue::LoadingAngle(_)));
             for k in order {
-                values[k].apply(&mut scene).map_err(|m| {
+                scene.apply(&values[k]).map_err(|m| {
                     invalid(
                         format!("sweep[{k}]"),
                         format!("{}: {m}", self.sweep[k].name()),
                     )
                 })?;
             }
-            scene.name = format!("{}_p{index:03}", self.name);
+            scene.set_name(format!("{}_p{index:03}", self.name));
             scene
-                .validate()
-                .map_err(|e| invalid(format!("sweep (point {index})"), e.to_string()))?;
+                .check()
+                .map_err(|e| invalid(format!("sweep (point {index})"), e))?;
             let reference = match self.reference {
                 Reference::Value(_) => None,
                 Reference::DefectFree => {
-                    let mut r = scene.clone();
-                    r.defects = Defects::None;
-                    r.seed = 0;
-                    r.name = String::new();
+                    let r = scene.defect_free();
                     let at = match references.iter().position(|s| *s == r) {
                         Some(at) => at,
                         None => {
@@ -775,7 +906,7 @@ impl Study {
             };
             let label = join(&mut (0..values.len()).filter(varying));
             let series = join(&mut (1..values.len()).filter(varying));
-            points.push(Point {
+            points.push(PointOf {
                 index,
                 label: if label.is_empty() {
                     "base".into()
@@ -790,9 +921,9 @@ impl Study {
             });
         }
         for (r, s) in references.iter_mut().enumerate() {
-            s.name = format!("{}_ref{r:02}", self.name);
+            s.set_name(format!("{}_ref{r:02}", self.name));
         }
-        Ok(Plan {
+        Ok(PlanOf {
             study: self.clone(),
             points,
             references,
@@ -800,7 +931,7 @@ impl Study {
     }
 }
 
-impl Plan {
+impl<S: StudyScene> PlanOf<S> {
     /// Every test in canonical order: the references, then each point's samples in order.
     pub fn tests(&self) -> Vec<TestKey> {
         let mut keys: Vec<TestKey> = (0..self.references.len()).map(TestKey::Reference).collect();
@@ -842,20 +973,16 @@ impl Plan {
     }
 
     /// The scene of a test, with its seed set.
-    pub fn scene(&self, key: TestKey) -> Scene {
+    pub fn scene(&self, key: TestKey) -> S {
         match key {
             TestKey::Reference(r) => self.references[r].clone(),
             TestKey::Sample { point, sample } => {
                 let p = &self.points[point];
                 let mut s = p.scene.clone();
-                s.seed = self.seed(key);
-                s.name = format!("{}_s{sample:05}", s.name);
-                // The sample's own angle replaces the point's grid rotation but not a loading
-                // angle's turn: the particle at θ stays the particle at 0 turned by −θ.
-                if self.study.orientation == Orientation::Random
-                    && let Body::Disk { grid_rotation, .. } = &mut s.body
-                {
-                    *grid_rotation = add_degrees(sample_rotation(s.seed), -p.loading_angle());
+                s.set_seed(self.seed(key));
+                s.set_name(format!("{}_s{sample:05}", s.name()));
+                if self.study.orientation == Orientation::Random {
+                    s.orient_sample(p.loading_angle());
                 }
                 s
             }

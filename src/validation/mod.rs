@@ -1,6 +1,7 @@
-//! The verification suite (`perigrain validate`): ten cases that compare what the engine computes
-//! with what theory predicts, each from a scene under `scenes/verification/`, each with a tolerance
-//! justified in `docs/VERIFICATION.md`.
+//! The verification suite (`perigrain validate`): seventeen cases that compare what the engine
+//! computes with what theory predicts, each with a tolerance justified in `docs/VERIFICATION.md`:
+//! ten of the 2D engine, each from a scene under `scenes/verification/`, and seven of the 3D engine
+//! ([`dim3`], on boxes and bars of its lattice and on `scenes/sphere.ron`).
 //!
 //! | case | checks |
 //! |---|---|
@@ -14,6 +15,13 @@
 //! | 8 [`strength::resolution`] | strength at 64, 128 and 256 nodes per diameter |
 //! | 9 [`strength::grid_orientation`] | peak force and crack path with the grid turned by 15°, 30° and 45°, against the scatter of a 1° turn |
 //! | 10 [`friction::friction`] | a block sticks under a push below `μN` and slides at `μN` above it |
+//! | 11 [`dim3::youngs_modulus_3d`] | 3D: `E` and `ν = 1/4` of the interior, lattice on its axes and turned |
+//! | 12 [`dim3::wave_speed_3d`] | 3D: P-wave speed of a pulse down a bar |
+//! | 13 [`dim3::energy_3d`] | 3D: energy of the undamped step; blow-up above the stability limit |
+//! | 14 [`dim3::fracture_energy_3d`] | 3D: energy to pull a slab apart across a plane vs `G` |
+//! | 15 [`dim3::elastic_sphere_3d`] | 3D: centre stress of the elastic sphere between plates vs `2.8·F/(π·D²)` |
+//! | 16 [`dim3::orientation_3d`] | 3D: the sphere between plates, lattice on its axes vs turned |
+//! | 17 [`dim3::quasi_static_3d`] | 3D: peak force of the defect-free sphere, plate speed halved and damping added |
 //!
 //! Each case returns a [`CaseReport`]: its [`Check`]s (measured, expected, tolerance, verdict),
 //! notes and a [`Chart`] (drawn in [`plot::LOOK`]). [`Mode::Quick`] runs smaller versions of the
@@ -21,6 +29,7 @@
 //! the report.
 
 pub mod brazilian;
+pub mod dim3;
 pub mod elastic;
 pub mod energy;
 pub mod fracture;
@@ -150,7 +159,7 @@ pub fn fmt_value(v: f64) -> String {
 /// What one case found.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseReport {
-    /// Case number (1–10).
+    /// Case number (1–17).
     pub id: u32,
     /// Short name (file names, `--only`).
     pub key: &'static str,
@@ -220,7 +229,7 @@ pub struct Report {
 pub type CaseFn = fn(Mode, &mut strength::Runs) -> CaseReport;
 
 /// The cases, in order: number, key, and the function that runs it.
-pub const CASES: [(u32, &str, CaseFn); 10] = [
+pub const CASES: [(u32, &str, CaseFn); 17] = [
     (1, "youngs_modulus", |m, _| elastic::youngs_modulus(m)),
     (2, "poisson_ratio", |m, _| elastic::poisson_ratio(m)),
     (3, "elastic_brazilian", |m, _| brazilian::elastic_disk(m)),
@@ -231,6 +240,13 @@ pub const CASES: [(u32, &str, CaseFn); 10] = [
     (8, "resolution", strength::resolution),
     (9, "grid_orientation", strength::grid_orientation),
     (10, "friction", |m, _| friction::friction(m)),
+    (11, "youngs_modulus_3d", |m, _| dim3::youngs_modulus_3d(m)),
+    (12, "wave_speed_3d", |m, _| dim3::wave_speed_3d(m)),
+    (13, "energy_3d", |m, _| dim3::energy_3d(m)),
+    (14, "fracture_energy_3d", |m, _| dim3::fracture_energy_3d(m)),
+    (15, "elastic_sphere_3d", |m, _| dim3::elastic_sphere_3d(m)),
+    (16, "orientation_3d", |m, _| dim3::orientation_3d(m)),
+    (17, "quasi_static_3d", |m, _| dim3::quasi_static_3d(m)),
 ];
 
 /// Runs the cases whose number is in `only` (all when empty), calling `progress` before each.
