@@ -1,6 +1,6 @@
 //! The study runner on a 3D base scene (`tests/scenes/ok/study3d_tiny.ron`: 2 sizes × 2 spheres
-//! at 12 nodes per diameter): rows, damage fields, resume, thread-count independence, the report,
-//! and a 2D-only axis refused by name.
+//! at 12 nodes per diameter): rows, damage fields, resume, thread-count independence, shards,
+//! the report, and a 2D-only axis refused by name.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -232,5 +232,39 @@ fn check_describes_a_3d_study_without_running_it() {
     assert!(
         text.contains("20.0 pennies") && text.contains("160.0 pennies"),
         "{text}"
+    );
+}
+
+#[test]
+fn a_3d_study_in_two_shards_merges_to_the_unsharded_rows() {
+    let s = Study::load(Path::new(TINY)).unwrap();
+    let plan = s.plan3().unwrap();
+    let whole = tmp("whole");
+    run(&whole, 1, 1);
+    let mut dirs = Vec::new();
+    for k in 1..=2 {
+        let dir = tmp(&format!("shard{k}"));
+        let opts = RunOptions {
+            threads: 1,
+            jobs: 1,
+            shard: (k, 2),
+            quiet: true,
+        };
+        let r = study::run_study(&plan, &dir, &opts).unwrap();
+        assert!(r.ran > 0 && r.ran < SAMPLES + 1, "shard {k} ran {}", r.ran);
+        dirs.push(dir);
+    }
+    let merged = tmp("shards-merged");
+    let fits = make_report3(&dirs, &merged).unwrap();
+    assert_eq!(fits.tests_done, SAMPLES);
+    assert_eq!(
+        rows(&merged, table::TESTS_CSV),
+        rows(&whole, table::TESTS_CSV)
+    );
+    // The fits are a function of the rows alone: the merged shards give the unsharded file.
+    make_report3(std::slice::from_ref(&whole), &whole).unwrap();
+    assert_eq!(
+        std::fs::read(merged.join("fits.json")).unwrap(),
+        std::fs::read(whole.join("fits.json")).unwrap()
     );
 }
