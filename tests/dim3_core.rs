@@ -11,11 +11,13 @@ use glam::{DMat3, DQuat, DVec3};
 use perigrain::components::Precision;
 use perigrain::dim3::{
     Body, BoxSpec, CubicLattice, Integrator, Material, POISSON_RATIO, Penny, SphereSpec,
-    VolumeWeights, bond_forces_f32, break_bonds, cubic_family, cubic_members, kinetic_energy,
-    lattice_time_step, measure_family, sample_pennies, segment_crosses_penny,
-    silling_askari_time_step, strain_energy, strain_energy_density, virial_stress,
+    VolumeWeights, bond_forces_f32, break_bonds, cubic_family, kinetic_energy, lattice_time_step,
+    sample_pennies, segment_crosses_penny, silling_askari_time_step, strain_energy,
+    strain_energy_density, virial_stress,
 };
 use perigrain::discretize::{LengthLaw, Normal};
+// The verification cases build on the same helpers: one copy, so the two cannot drift apart.
+use perigrain::validation::dim3::{family_measures, odd_rotation, pulse_group_velocity};
 
 const MATERIAL: Material = Material {
     youngs_modulus: 70e9,
@@ -50,11 +52,6 @@ fn sphere(nodes_per_diameter: u32, rotation: DQuat) -> Body {
     .build()
 }
 
-/// A rotation off every symmetry of the lattice.
-fn odd_rotation() -> DQuat {
-    DQuat::from_axis_angle(DVec3::new(0.3, -0.5, 0.81).normalize(), 0.7)
-}
-
 /// The node nearest the body's centroid.
 fn central_node(body: &Body) -> usize {
     let n = &body.nodes;
@@ -66,12 +63,6 @@ fn central_node(body: &Body) -> usize {
                 .total_cmp(&(n.reference[b] - c).length_squared())
         })
         .expect("a body has nodes")
-}
-
-/// The family's measures (src/dim3/family.rs), against which the body's interior is checked.
-fn family_measures() -> perigrain::dim3::FamilyMeasures {
-    let family = cubic_family(CubicLattice::BodyCentred, H, VolumeWeights::PartialVolume);
-    measure_family(&cubic_members(&family), H)
 }
 
 fn set_uniform_strain(body: &mut Body, strain: DMat3) {
@@ -370,38 +361,6 @@ fn pulling_a_box_apart_breaks_the_bonds_across_the_plane_and_releases_g() {
     );
     assert!((g / family_g - 1.0).abs() < 1e-9);
     assert!((g / MATERIAL.fracture_energy - 1.0).abs() < 0.06);
-}
-
-/// The speed of the energy of a plane pulse `u_x = A·exp(−((x − x0)/w)²)` along x in the
-/// family's infinite lattice, stepped by leapfrog at `dt`: the mean group velocity of its waves,
-/// weighted by their energy `∝ Ω²·exp(−q²w²/2)`. `Ω(q)` is the dispersion relation of
-/// longitudinal waves along a cube axis, `m·Ω² = Σ_j k_j/|ξ_j|·n_x²·(1 − cos q·ξ_x)` (the
-/// linearized bond forces), and leapfrog turns it into `sin(ω·dt/2) = Ω·dt/2`, whose group
-/// velocity is `1/cos(ω·dt/2)` times the lattice's.
-fn pulse_group_velocity(body: &Body, w: f64, dt: f64) -> f64 {
-    let b = &body.bonds;
-    let k = body.micromodulus * DX.powi(6);
-    let mass = body.nodes.mass[0];
-    let big_omega = |q: f64| -> f64 {
-        let sum: f64 = (0..b.members.len())
-            .map(|m| {
-                let v = b.members[m];
-                let nx = v.x / b.length[m];
-                k * b.weight[m] / b.length[m] * nx * nx * (1.0 - (q * v.x).cos())
-            })
-            .sum();
-        (sum / mass).sqrt()
-    };
-    let omega = |q: f64| 2.0 / dt * (0.5 * dt * big_omega(q)).asin();
-    let (mut num, mut den) = (0.0, 0.0);
-    let dq = 1e-3 / w;
-    for i in 1..6000 {
-        let q = f64::from(i) * dq;
-        let weight = big_omega(q).powi(2) * (-0.5 * q * q * w * w).exp();
-        num += weight * (omega(q + 0.5 * dq) - omega(q - 0.5 * dq)) / dq;
-        den += weight;
-    }
-    num / den
 }
 
 /// A bar periodic across (6 × 6 cubes) and 220 cubes long holding a rightward plane pulse

@@ -192,16 +192,8 @@ fn report_into(dirs: &[PathBuf], out: &Path) -> anyhow::Result<i32> {
             );
         }
     }
-    for l in f.size_effect.iter().filter(|_| strength) {
-        println!(
-            "size effect       {}: exponent {:.4} [{:.4}, {:.4}] (95%, t), [{:.4}, {:.4}] (bootstrap)",
-            l.series,
-            l.exponent,
-            l.exponent_ci95_t[0],
-            l.exponent_ci95_t[1],
-            l.exponent_ci95_bootstrap.lo,
-            l.exponent_ci95_bootstrap.hi
-        );
+    if strength {
+        print_size_effect(&f.size_effect);
     }
     if let Some(b) = &f.breakage {
         let v = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x}"));
@@ -250,17 +242,7 @@ fn print_report3(out: &Path, f: &crate::study::report3d::Fits3) {
             r.sigma_th, r.reference, r.peak_force
         );
     }
-    for l in &f.size_effect {
-        println!(
-            "size effect       {}: exponent {:.4} [{:.4}, {:.4}] (95%, t), [{:.4}, {:.4}] (bootstrap)",
-            l.series,
-            l.exponent,
-            l.exponent_ci95_t[0],
-            l.exponent_ci95_t[1],
-            l.exponent_ci95_bootstrap.lo,
-            l.exponent_ci95_bootstrap.hi
-        );
-    }
+    print_size_effect(&f.size_effect);
     for p in &f.points {
         let m = |w: &Option<study::report::WeibullFit>| {
             w.as_ref()
@@ -274,6 +256,21 @@ fn print_report3(out: &Path, f: &crate::study::report3d::Fits3) {
             m(&p.weibull_mle),
             p.mean_fragment_count,
             p.mean_fragment_volume_ratio
+        );
+    }
+}
+
+/// The summary's lines of the size-effect power laws.
+fn print_size_effect(laws: &[study::report::PowerLaw]) {
+    for l in laws {
+        println!(
+            "size effect       {}: exponent {:.4} [{:.4}, {:.4}] (95%, t), [{:.4}, {:.4}] (bootstrap)",
+            l.series,
+            l.exponent,
+            l.exponent_ci95_t[0],
+            l.exponent_ci95_t[1],
+            l.exponent_ci95_bootstrap.lo,
+            l.exponent_ci95_bootstrap.hi
         );
     }
 }

@@ -14,7 +14,7 @@ use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::runner::{DAMAGE_DIR, StudyTest};
+use super::runner::{DAMAGE_DIR, StudyTest, panic_message};
 use super::spec::{AxisValue, Orientation, Plan3, StudyScene, TestKey};
 use super::table::TestRow;
 use super::{Study, StudyError};
@@ -283,12 +283,7 @@ impl StudyTest for Scene3D {
         let (end, sim) = match outcome {
             Ok(v) => v,
             Err(panic) => {
-                let msg = panic
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "unknown panic".into());
-                row.failure = format!("the engine panicked: {msg}");
+                row.failure = format!("the engine panicked: {}", panic_message(&*panic));
                 return (row, None);
             }
         };

@@ -626,12 +626,7 @@ fn power_law(
     // Bootstrap: resample each point's tests, refit the log–log means.
     let ratios: Vec<Vec<f64>> = pts
         .iter()
-        .map(|p| {
-            rows.iter()
-                .filter(|r| r.point == p.point && r.ok())
-                .map(|r| r.sigma_t / p.sigma_th)
-                .collect()
-        })
+        .map(|p| point_ratios(rows, p.point, p.sigma_th))
         .collect();
     let seed = sample_seed(study.seed ^ 0x5171_E0FF_u64, 0, 0);
     let ci = bootstrap_power_law(&x, &ratios, study.bootstrap, seed);
@@ -649,6 +644,35 @@ fn power_law(
         prefactor: fit.intercept.exp(),
         r2: fit.r2,
     })
+}
+
+/// `σ_t/σ_th` of the successful tests of `point`.
+pub(crate) fn point_ratios(rows: &[TestRow], point: usize, sigma_th: f64) -> Vec<f64> {
+    rows.iter()
+        .filter(|r| r.point == point && r.ok())
+        .map(|r| r.sigma_t / sigma_th)
+        .collect()
+}
+
+/// A point's Weibull panel: its tests' ratios and the lines of its two fits.
+pub(crate) fn weibull_panel(
+    label: &str,
+    ratios: &[f64],
+    regression: &Option<WeibullFit>,
+    mle: &Option<WeibullFit>,
+) -> WeibullPanel {
+    let mut lines = Vec::new();
+    if let Some(w) = regression {
+        lines.push((format!("regression m = {:.2}", w.m), w.m, w.sigma_w));
+    }
+    if let Some(w) = mle {
+        lines.push((format!("MLE m = {:.2}", w.m), w.m, w.sigma_w));
+    }
+    WeibullPanel {
+        title: format!("{label} (N = {})", ratios.len()),
+        points: stats::weibull_points(ratios),
+        lines,
+    }
 }
 
 fn bootstrap_power_law(x: &[f64], ratios: &[Vec<f64>], b: u32, seed: u64) -> Interval {
@@ -1025,24 +1049,8 @@ fn draw_figures(
             .points
             .iter()
             .map(|p| {
-                let ratios: Vec<f64> = m
-                    .rows
-                    .iter()
-                    .filter(|r| r.point == p.point && r.ok())
-                    .map(|r| r.sigma_t / p.sigma_th)
-                    .collect();
-                let mut lines = Vec::new();
-                if let Some(w) = &p.weibull_regression {
-                    lines.push((format!("regression m = {:.2}", w.m), w.m, w.sigma_w));
-                }
-                if let Some(w) = &p.weibull_mle {
-                    lines.push((format!("MLE m = {:.2}", w.m), w.m, w.sigma_w));
-                }
-                WeibullPanel {
-                    title: format!("{} (N = {})", p.label, ratios.len()),
-                    points: stats::weibull_points(&ratios),
-                    lines,
-                }
+                let ratios = point_ratios(&m.rows, p.point, p.sigma_th);
+                weibull_panel(&p.label, &ratios, &p.weibull_regression, &p.weibull_mle)
             })
             .collect();
         figures::draw_weibull(&panels, dir, "weibull")?;

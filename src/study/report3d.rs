@@ -17,7 +17,8 @@ use super::dim3::damage3_path;
 use super::figures::{self, WeibullPanel};
 use super::merge::{MergedOf, merge_with};
 use super::report::{
-    FIGURES_DIR, PowerLaw, SizePoint, WeibullFit, fmt_ci, size_effect, weibull_fits, write_merged,
+    FIGURES_DIR, PowerLaw, SizePoint, WeibullFit, fmt_ci, point_ratios, size_effect, weibull_fits,
+    weibull_panel, write_merged,
 };
 use super::spec::{Reference, Study, sample_seed};
 use super::stats;
@@ -337,24 +338,8 @@ fn draw_figures3(
     let panels: Vec<WeibullPanel> = pts
         .iter()
         .map(|p| {
-            let ratios: Vec<f64> = m
-                .rows
-                .iter()
-                .filter(|r| r.point == p.point && r.ok())
-                .map(|r| r.sigma_t / p.sigma_th)
-                .collect();
-            let mut lines = Vec::new();
-            if let Some(w) = &p.weibull_regression {
-                lines.push((format!("regression m = {:.2}", w.m), w.m, w.sigma_w));
-            }
-            if let Some(w) = &p.weibull_mle {
-                lines.push((format!("MLE m = {:.2}", w.m), w.m, w.sigma_w));
-            }
-            WeibullPanel {
-                title: format!("{} (N = {})", p.label, ratios.len()),
-                points: stats::weibull_points(&ratios),
-                lines,
-            }
+            let ratios = point_ratios(&m.rows, p.point, p.sigma_th);
+            weibull_panel(&p.label, &ratios, &p.weibull_regression, &p.weibull_mle)
         })
         .collect();
     figures::draw_weibull(&panels, dir, "weibull")?;

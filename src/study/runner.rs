@@ -520,12 +520,7 @@ pub fn run_test(
             return (row, None);
         }
         Err(panic) => {
-            let msg = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic".into());
-            row.failure = format!("the engine panicked: {msg}");
+            row.failure = format!("the engine panicked: {}", panic_message(&*panic));
             return (row, None);
         }
     };
@@ -604,4 +599,13 @@ pub fn defects_cracked(sim: &Sim) -> usize {
             })
         })
         .count()
+}
+
+/// The message a test's panic carried (a `String` or a `&str`), for its row's `failure`.
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into())
 }

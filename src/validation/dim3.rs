@@ -961,7 +961,7 @@ fn crush(scene: &Scene3D) -> (f64, u64, End3) {
 
 /// Case 17: the peak force of the defect-free sphere between plates, with the plate speed halved
 /// and with light damping added: a quasi-static test does not depend on either.
-pub fn quasi_static_3d(mode: Mode) -> CaseReport {
+pub fn quasi_static_3d(_mode: Mode) -> CaseReport {
     let mut r = CaseReport::new(
         17,
         "quasi_static_3d",
@@ -971,9 +971,7 @@ pub fn quasi_static_3d(mode: Mode) -> CaseReport {
     // One size in both modes: at 16 nodes per diameter the halved speed moves the peak by −4.0%
     // (1 140 steps to it), at 24 by −2.7% (2 510 steps), so a quicker size would judge the
     // resolution, not the rate (docs/VERIFICATION.md § The 3D cases).
-    let across = match mode {
-        Mode::Quick | Mode::Full => 24,
-    };
+    let across = 24;
     // A fixed turn that is neither a facet nor a single node at the poles (3 nodes touching at
     // 24 nodes per diameter, case 16).
     let mut base = sphere_at(across, Orientation3::Euler(12.0, 71.0, -33.0));
