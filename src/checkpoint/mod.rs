@@ -33,8 +33,9 @@ pub const MAGIC: [u8; 8] = *b"PGCKPT\r\n";
 /// parts its plugin registers ([`crate::saved_state::SavedParts`]) instead of fixed fields. 6: the
 /// per-test energies' state. 7: the Brazilian test's first central break left
 /// [`crate::resources::FailureStats`] for the Brazilian loading's own part
-/// ([`crate::loading::brazilian::FirstCentralBreak`]).
-pub const FORMAT_VERSION: u32 = 7;
+/// ([`crate::loading::brazilian::FirstCentralBreak`]). 8: the grid stiffnesses in the force
+/// loop's order, body cells only ([`crate::components::StencilBonds::k_at`]).
+pub const FORMAT_VERSION: u32 = 8;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 
 /// What a checkpoint says about itself.

@@ -6,7 +6,7 @@ mod defect;
 mod material;
 mod nodes;
 mod plate;
-mod stencil;
+pub mod stencil;
 
 pub use bonds::Bonds;
 pub use defect::Defect;

@@ -2,16 +2,25 @@
 
 use crate::math::Real;
 
+/// Columns per segment of a row in the force loop, which holds a segment's per-bond forces of one
+/// slot in row-local buffers (L1-resident) between computing and scattering them; also the unit
+/// of the stiffnesses' layout ([`StencilBonds::k_at`]).
+pub const SEGMENT: usize = 256;
+
 /// The bonds of a body meshed by a square grid, laid out for the force loop: nodes are copied
 /// into a rectangular grid padded by the horizon (cells outside the body are ghosts that never
 /// move), so the neighbour in stencil slot `s` of cell `c` is always cell `c + offset[s]` and a
 /// bond needs no neighbour index, only its stiffness. Each bond is held once: only the "positive"
 /// half of the stencil (offsets `(di, dj)` with `dj > 0`, or `dj == 0` and `di > 0`; 14 of the 28
 /// slots of the reference horizon) is kept, at the bond's lower cell, and the force loop adds the
-/// bond's force to that cell and subtracts it from the neighbour. Stiffnesses are stored
-/// slot-major (`k[s · cells + c]`, `f32`, zero for a ghost or broken bond), so the loop over a
-/// grid row for one slot streams contiguous memory and vectorizes: 4 bytes per bond (one per grid
-/// cell and positive slot) instead of the 21 of each of its two CSR half-bonds.
+/// bond's force to that cell and subtracts it from the neighbour. Stiffnesses (`f32`, zero for a
+/// ghost or broken bond) are stored in the order the force loop reads them (see
+/// [`StencilBonds::k_at`]): row by row, each row's span of body cells in segments of
+/// [`SEGMENT`] columns, each segment slot by slot. One step then reads them as a single forward
+/// stream, which the hardware prefetchers follow, instead of one short stream per slot and
+/// segment from eighteen places 0.4 MB apart; and the ghost cells outside the rows' spans take no
+/// room: 4 bytes per grid cell of the body and positive slot, instead of the 21 of each of its two
+/// CSR half-bonds.
 ///
 /// The CSR [`Bonds`](super::Bonds) stays the bond state of record; this is its mirror, updated by
 /// [`Bonds::set_stiffness`](super::Bonds::set_stiffness) and [`Bonds::break_half`](super::Bonds::break_half).
@@ -29,8 +38,12 @@ pub struct StencilBonds {
     pub slot_offset: Vec<isize>,
     /// `1/|ξ|` of each positive slot (1/m).
     pub slot_inv_len: Vec<Real>,
-    /// Stiffness per positive slot and cell, slot-major (N per unit stretch): one entry per bond.
+    /// Stiffness per positive slot and body cell (N per unit stretch), in the force loop's order
+    /// ([`StencilBonds::k_at`]): one entry per bond.
     pub k: Vec<f32>,
+    /// Where each padded row's stiffnesses start in `k` (`rows + 1` entries): row `r` holds
+    /// `slots × span` of them, its span being `row_span[r]`.
+    pub row_k: Vec<usize>,
     /// Cell of each node.
     pub cell_of_node: Vec<u32>,
     /// Columns `[first, last + 1)` of each padded row that hold nodes (empty for ghost rows):
@@ -67,6 +80,32 @@ impl StencilBonds {
     /// Cells of the padded grid.
     pub fn cells(&self) -> usize {
         self.width * self.rows
+    }
+
+    /// The index in `k` of the bond in positive slot `slot` whose lower end is `cell`, which must
+    /// lie in its row's span. Within a row, the span `[a, b)` is cut into segments of
+    /// [`SEGMENT`] columns (the last one shorter); a segment of `m` columns starting at column
+    /// `a + g·SEGMENT` holds its slots one after the other, `m` entries each.
+    pub fn k_at(&self, slot: usize, cell: usize) -> usize {
+        let (r, col) = (cell / self.width, cell % self.width);
+        let (a, b) = (self.row_span[r].0 as usize, self.row_span[r].1 as usize);
+        assert!(
+            (a..b).contains(&col),
+            "cell {cell} lies outside its row's span {a}..{b}"
+        );
+        let (g, q) = ((col - a) / SEGMENT, (col - a) % SEGMENT);
+        let m = (b - a - g * SEGMENT).min(SEGMENT);
+        self.row_k[r] + g * SEGMENT * self.slot_offset.len() + slot * m + q
+    }
+
+    /// `row_k` for these `row_span`s and `slots` positive slots.
+    pub fn row_starts(row_span: &[(u32, u32)], slots: usize) -> Vec<usize> {
+        let mut starts = Vec::with_capacity(row_span.len() + 1);
+        starts.push(0);
+        for &(a, b) in row_span {
+            starts.push(starts.last().copied().unwrap_or(0) + slots * (b - a) as usize);
+        }
+        starts
     }
 
     /// Rotates the grid's reference frame by the angle of `(cos θ, sin θ)` about the origin, as

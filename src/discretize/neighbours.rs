@@ -51,7 +51,31 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
     let mut neighbor = Vec::with_capacity(n * stencil.len());
     let mut rest_len = Vec::with_capacity(n * stencil.len());
     let mut k_index = Vec::with_capacity(n * stencil.len());
-    let mut k = vec![0.0f32; positive.len() * cells];
+    let mut row_span = vec![(0u32, 0u32); rows];
+    for c in &lattice.cell {
+        let cell = cell_of(*c);
+        let (r, q) = (cell / width, (cell % width) as u32);
+        let span = &mut row_span[r];
+        *span = if span.0 == span.1 {
+            (q, q + 1)
+        } else {
+            (span.0.min(q), span.1.max(q + 1))
+        };
+    }
+    let slot_offset: Vec<isize> = positive
+        .iter()
+        .map(|&p| slot_offset_of(stencil[p]))
+        .collect();
+    // An empty grid, laid out, to give each bond its index in `k`.
+    let mut layout = StencilBonds {
+        width,
+        rows,
+        row_k: StencilBonds::row_starts(&row_span, positive.len()),
+        row_span,
+        slot_offset,
+        ..Default::default()
+    };
+    let mut k = vec![0.0f32; *layout.row_k.last().expect("rows + 1 entries")];
     offsets.push(0u32);
     let mut row: Vec<(u32, f64, usize)> = Vec::with_capacity(stencil.len());
     for c in &lattice.cell {
@@ -73,7 +97,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             } else {
                 (cell_of(*c) as isize + slot_offset_of(stencil[s])) as usize
             };
-            let idx = p * cells + low;
+            let idx = layout.k_at(p, low);
             k[idx] = stiffness as f32;
             k_index.push(idx as u32);
         }
@@ -105,17 +129,6 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             x[r * width + q] = p.x;
             y[r * width + q] = p.y;
         }
-    }
-    let mut row_span = vec![(0u32, 0u32); rows];
-    for c in &lattice.cell {
-        let cell = cell_of(*c);
-        let (r, q) = (cell / width, (cell % width) as u32);
-        let span = &mut row_span[r];
-        *span = if span.0 == span.1 {
-            (q, q + 1)
-        } else {
-            (span.0.min(q), span.1.max(q + 1))
-        };
     }
     let cell_of_node: Vec<u32> = lattice.cell.iter().map(|c| cell_of(*c) as u32).collect();
     assert!(
@@ -151,10 +164,7 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
         width,
         rows,
         pad,
-        slot_offset: positive
-            .iter()
-            .map(|&p| slot_offset_of(stencil[p]))
-            .collect(),
+        slot_offset: std::mem::take(&mut layout.slot_offset),
         slot_inv_len: positive
             .iter()
             .map(|&p| stencil[p])
@@ -162,7 +172,8 @@ pub fn build_bonds(lattice: &Lattice, stencil: &[(i32, i32)], stiffness: f64) ->
             .collect(),
         k,
         cell_of_node,
-        row_span,
+        row_span: std::mem::take(&mut layout.row_span),
+        row_k: std::mem::take(&mut layout.row_k),
         k_index,
         x,
         y,
@@ -217,7 +228,8 @@ mod tests {
         let bonds = build_bonds(&lattice, &st, 2.0);
         let g = &bonds.grid;
         assert_eq!(g.slot_offset.len(), st.len() / 2);
-        assert_eq!(g.k.len(), g.slot_offset.len() * g.cells());
+        let span_cells: usize = g.row_span.iter().map(|&(a, b)| (b - a) as usize).sum();
+        assert_eq!(g.k.len(), g.slot_offset.len() * span_cells);
         assert_eq!(
             g.k.iter().filter(|&&k| k != 0.0).count(),
             bonds.bond_count()
@@ -229,15 +241,28 @@ mod tests {
             for b in bonds.row(i) {
                 let idx = g.k_index[b] as usize;
                 halves[idx] += 1;
-                let (s, c) = (idx / g.cells(), idx % g.cells());
                 let cj = g.cell_of_node[bonds.neighbor[b] as usize] as usize;
                 // The entry sits at the bond's lower end, its slot pointing at the other end.
                 let (lo, hi) = (ci.min(cj), ci.max(cj));
-                assert_eq!(c, lo);
-                assert_eq!((c as isize + g.slot_offset[s]) as usize, hi);
+                let s = (0..g.slot_offset.len())
+                    .find(|&s| (lo as isize + g.slot_offset[s]) as usize == hi)
+                    .expect("a positive slot joins the two cells");
+                assert_eq!(idx, g.k_at(s, lo));
                 assert!((g.slot_inv_len[s] * bonds.rest_len[b] - 1.0).abs() < 1e-14);
             }
         }
+        // The layout gives every body cell and slot its own entry, and fills `k`.
+        let mut seen = vec![false; g.k.len()];
+        for (r, &(a, b)) in g.row_span.iter().enumerate() {
+            for col in a as usize..b as usize {
+                for s in 0..g.slot_offset.len() {
+                    let idx = g.k_at(s, r * g.width + col);
+                    assert!(!seen[idx], "entry {idx} given twice");
+                    seen[idx] = true;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
         // Both halves of every bond, and nothing else, share each nonzero entry.
         for (idx, &h) in halves.iter().enumerate() {
             assert_eq!(h, if g.k[idx] != 0.0 { 2 } else { 0 });

@@ -9,6 +9,7 @@ use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
 use super::MIN_NODES_PER_TASK;
+use crate::components::stencil::SEGMENT;
 use crate::components::{Bonds, Nodes, Precision, StencilBonds};
 use crate::math::{Real, Vector};
 
@@ -16,10 +17,6 @@ use crate::math::{Real, Vector};
 /// reach, so blocks two apart never write the same cell). Fixed, never derived from the thread
 /// count: the order of every cell's additions, hence the bits, depends on it alone.
 const BLOCK_ROWS: usize = 8;
-
-/// Columns per segment of a row: the per-bond forces of one slot over a segment are held in
-/// row-local buffers (`SEGMENT` values each, L1-resident) between computing and scattering them.
-const SEGMENT: usize = 256;
 
 /// Guards the division by a bond's length for ghost bonds (stiffness 0), whose two cells could
 /// in principle coincide; real bonds are never that short.
@@ -188,6 +185,7 @@ pub fn bond_forces_on(
         slot_offset,
         slot_inv_len,
         k,
+        row_k,
         cell_of_node,
         row_span,
         row_nodes,
@@ -208,11 +206,11 @@ pub fn bond_forces_on(
         rows: *rows,
         pad: *pad,
         block: BLOCK_ROWS.max(*pad),
-        cells: *width * *rows,
         row_span,
         row_nodes,
         cell_of_node,
         k,
+        row_k,
         slot_offset,
     };
     let out = (force, max_stretch);
@@ -315,11 +313,11 @@ struct Shape<'a> {
     rows: usize,
     pad: usize,
     block: usize,
-    cells: usize,
     row_span: &'a [(u32, u32)],
     row_nodes: &'a [u32],
     cell_of_node: &'a [u32],
     k: &'a [f32],
+    row_k: &'a [usize],
     slot_offset: &'a [isize],
 }
 
@@ -504,6 +502,8 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
         let (a, b) = (sh.row_span[r].0 as usize, sh.row_span[r].1 as usize);
         let mut lo = r * sh.width + a;
         let end = r * sh.width + b;
+        // The segment's stiffnesses, slot after slot (`StencilBonds::k_at`).
+        let mut kp = sh.row_k[r];
         while lo < end {
             let m = (end - lo).min(SEGMENT);
             let (tx, ty) = (&mut tx[..m], &mut ty[..m]);
@@ -515,7 +515,7 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
                 let j0 = (lo as isize + o) as usize;
                 let xn = &g.x[j0..j0 + m];
                 let yn = &g.y[j0..j0 + m];
-                let ks = &sh.k[s * sh.cells + lo..s * sh.cells + lo + m];
+                let ks = &sh.k[kp + s * m..kp + (s + 1) * m];
                 let (fxo, fyo, smo) = (
                     &mut fx[own..own + m],
                     &mut fy[own..own + m],
@@ -534,6 +534,7 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
                 sub_from(&mut fy[nb..nb + m], ty);
             }
             lo += m;
+            kp += sh.slot_offset.len() * m;
         }
     }
 }
