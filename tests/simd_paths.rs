@@ -1,8 +1,8 @@
-//! The force loop gives the same bits on every instruction set this CPU runs: a small defective
-//! disk, run to its end by `perigrain run` once per path (`PERIGRAIN_SIMD`), in `f32` and in
-//! `f64`, ends in the same state hash. A path the CPU lacks falls back, with a warning, to the
-//! widest it has (so on a CPU without AVX-512 the `avx512` run checks the fallback, not the
-//! AVX-512 code).
+//! The force loop and the passes over the nodes give the same bits on every instruction set this
+//! CPU runs: a small defective disk, run to its end by `perigrain run` once per path
+//! (`PERIGRAIN_SIMD`), in `f32` and in `f64`, ends in the same state hash. A path the CPU lacks
+//! falls back, with a warning, to the widest it has (so on a CPU without AVX-512 the `avx512` run
+//! checks the fallback, not the AVX-512 code).
 
 mod common;
 

@@ -147,19 +147,29 @@ fn contact_chunk(
         && (1..=2).contains(&plates.len())
         && slip.stride == plates.len()
         && slip.first == 0;
-    let mut skip_until = 0;
-    for i in 0..pos.len() {
-        if i < skip_until {
-            continue;
-        }
-        if skip
-            && i % QUIET_BLOCK == 0
-            && block_is_quiet(simd, i, pos, radii, law.radius, slip.xi, plates)
-        {
-            // No node of the block touches a plate or holds a spring: the law has nothing to do
-            // for any of them (the loop below would leave each as it is).
-            skip_until = i + QUIET_BLOCK;
-            continue;
+    // Whole blocks only: a partial block at the end takes the law's path node by node.
+    let blocks = if skip { pos.len() / QUIET_BLOCK } else { 0 };
+    let mut i = 0;
+    while i < pos.len() {
+        if i % QUIET_BLOCK == 0 && i / QUIET_BLOCK < blocks {
+            // No node of the blocks before `busy` touches a plate or holds a spring: the law has
+            // nothing to do for any of them (the code below would leave each as it is). The law
+            // changes only the springs of the node it visits, so the blocks ahead can be tested
+            // before the nodes of this one are visited.
+            let busy = next_busy_block(
+                simd,
+                i / QUIET_BLOCK,
+                blocks,
+                pos,
+                radii,
+                law.radius,
+                slip.xi,
+                plates,
+            );
+            if busy > i / QUIET_BLOCK {
+                i = busy * QUIET_BLOCK;
+                continue;
+            }
         }
         let radius = radii.map_or(law.radius, |r| r[i]);
         let xi = &mut slip.xi[i * slip.stride + slip.first..];
@@ -185,49 +195,75 @@ fn contact_chunk(
             out.contacts += 1;
             out.sliding += u32::from(sliding);
         }
+        i += 1;
     }
     out
 }
 
-/// Nodes a [`block_is_quiet`] test covers at once (8 lanes of `f64` in AVX-512).
+/// Nodes a [`next_busy_block`] test covers at once (8 lanes of `f64` in AVX-512).
 const QUIET_BLOCK: usize = 8;
 
-/// Whether the block of [`QUIET_BLOCK`] nodes from node `i` of a contact chunk is quiet: no
+/// The first block at or after block `from` (of [`QUIET_BLOCK`] nodes of a contact chunk, whole
+/// blocks `..blocks` only) that is not quiet, or `blocks` if all are. A block is quiet if no
 /// node touches a plate (`δ <= 0` for every one, the test of the law's path, so a NaN overlap is
-/// not quiet) and none holds a spring on one (`springs`: the chunk's, node-major, one per plate,
-/// as they stand before the block's nodes are visited). Tested on AVX-512, with the overlap
-/// computed term for term as [`Vector::dot`] does; on the other paths, and for a partial block,
-/// no block is quiet, so every node takes the law's path: the skip changes no result, only the
-/// time. `simd` must be a path this CPU runs ([`Simd::selected`]).
-fn block_is_quiet(
+/// not quiet) and none holds a spring on one (`springs`: the chunk's, node-major, one per plate).
+/// Tested on AVX-512, with the overlap computed term for term as [`Vector::dot`] does; on the
+/// other paths no block is quiet, so every node takes the law's path: the skip changes no
+/// result, only the time. `simd` must be a path this CPU runs ([`Simd::selected`]).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the chunk's slices, the blocks to test, the law's radius and the plates"
+)]
+fn next_busy_block(
     simd: Simd,
-    i: usize,
+    from: usize,
+    blocks: usize,
     pos: &[Vector],
     radii: Option<&[Real]>,
     radius: Real,
     springs: &[Real],
     plates: &[Plate],
-) -> bool {
-    if i + QUIET_BLOCK > pos.len() {
-        return false;
-    }
-    let p = plates.len();
-    let springs = &springs[i * p..(i + QUIET_BLOCK) * p];
-    let pos = &pos[i..i + QUIET_BLOCK];
-    let radii = radii.map(|r| &r[i..i + QUIET_BLOCK]);
+) -> usize {
+    assert!(blocks * QUIET_BLOCK <= pos.len());
     match simd {
         // SAFETY: the caller passes a path this CPU runs, the one precondition of calling a
         // function compiled for its features.
         #[cfg(target_arch = "x86_64")]
-        Simd::Avx512 => unsafe { quiet_block_avx512(pos, radii, radius, springs, plates) },
-        _ => false,
+        Simd::Avx512 => unsafe {
+            next_busy_block_avx512(from, blocks, pos, radii, radius, springs, plates)
+        },
+        _ => from,
     }
 }
 
-/// [`block_is_quiet`] on 8 nodes: `pos` and `radii` (else `radius` for all) of 8 nodes,
-/// `springs` their `8·plates.len()` springs, node-major.
+/// [`next_busy_block`] on AVX-512.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
+fn next_busy_block_avx512(
+    from: usize,
+    blocks: usize,
+    pos: &[Vector],
+    radii: Option<&[Real]>,
+    radius: Real,
+    springs: &[Real],
+    plates: &[Plate],
+) -> usize {
+    let p = plates.len();
+    for b in from..blocks {
+        let (i, j) = (b * QUIET_BLOCK, (b + 1) * QUIET_BLOCK);
+        let r = radii.map(|r| &r[i..j]);
+        if !quiet_block_avx512(&pos[i..j], r, radius, &springs[i * p..j * p], plates) {
+            return b;
+        }
+    }
+    blocks
+}
+
+/// Whether 8 nodes are quiet ([`next_busy_block`]): `pos` and `radii` (else `radius` for all) of
+/// the 8, `springs` their `8·plates.len()` springs, node-major.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
 fn quiet_block_avx512(
     pos: &[Vector],
     radii: Option<&[Real]>,
@@ -421,12 +457,19 @@ mod tests {
             assert_eq!(reset, 0.0);
             assert!(run(true).0 == plain, "radii {:?}", radii.is_some());
             // Where the skip runs, it skips: the middle blocks are quiet, the one holding the
-            // NaN position and the spring (nodes 32–39) is not, nor the partial last block.
+            // NaN position and the spring (nodes 32–39) is not, nor the first, which touches a
+            // plate; the partial last block is never tested.
             if Simd::selected() == Simd::Avx512 {
-                let quiet =
-                    |i| block_is_quiet(Simd::Avx512, i, &pos, radii, law().radius, &slip0, &plates);
-                assert!(quiet(24) && quiet(40));
-                assert!(!quiet(32) && !quiet(64) && !quiet(0));
+                let blocks = n / QUIET_BLOCK;
+                let busy = |b| {
+                    let r = law().radius;
+                    next_busy_block(Simd::Avx512, b, blocks, &pos, radii, r, &slip0, &plates)
+                };
+                assert_eq!(busy(0), 0);
+                assert_eq!(busy(3), 4);
+                assert_eq!(busy(4), 4);
+                assert!(busy(5) > 5);
+                assert_eq!(busy(blocks), blocks);
             }
         }
     }

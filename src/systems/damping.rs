@@ -12,12 +12,19 @@ use crate::resources::Damping;
 /// Adds `−γ·m·v` to every node's force.
 pub fn viscous_damping(force: &mut [Vector], vel: &[Vector], mass: &[Real], gamma: Real) {
     force
-        .par_iter_mut()
-        .zip(vel.par_iter().zip(mass.par_iter()))
-        .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|(f, (v, m))| {
+        .par_chunks_mut(MIN_NODES_PER_TASK)
+        .zip(vel.par_chunks(MIN_NODES_PER_TASK))
+        .zip(mass.par_chunks(MIN_NODES_PER_TASK))
+        .for_each(|((f, v), m)| damp_nodes(f, v, m, gamma));
+}
+
+multiversion! {
+    /// [`viscous_damping`] on one task's nodes.
+    fn damp_nodes(force: &mut [Vector], vel: &[Vector], mass: &[Real], gamma: Real) {
+        for ((f, v), m) in force.iter_mut().zip(vel).zip(mass) {
             *f -= *v * (gamma * m);
-        });
+        }
+    }
 }
 
 /// Damps every body.

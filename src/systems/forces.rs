@@ -26,7 +26,8 @@ const TINY_LENGTH32: f32 = 1e-30;
 /// The environment variable that picks the force loop's instruction set (see [`Simd::selected`]).
 pub const SIMD_VAR: &str = "PERIGRAIN_SIMD";
 
-/// The instruction set the force loop is compiled for, chosen at run time. Every path gives the
+/// The instruction set the force loop and the passes over the nodes (`multiversion!`) are
+/// compiled for, chosen at run time. Every path gives the
 /// same bits: each lane does the same IEEE operations in the same order as the scalar code (Rust
 /// never fuses a multiply and an add, `sqrt` and division are correctly rounded, and the loop
 /// has no reductions across lanes), so only the speed differs.
@@ -219,7 +220,12 @@ pub fn bond_forces_on(
             simd,
             &shape,
             [x, y, fx, fy, smax],
-            |n, _| (pos[n].x, pos[n].y),
+            Coords {
+                one: |n: usize, _| (pos[n].x, pos[n].y),
+                run: |n0, _, xs: &mut [Real], ys: &mut [Real]| {
+                    positions_in(&pos[n0..n0 + xs.len()], xs, ys);
+                },
+            },
             |s| slot_inv_len[s],
             out,
         ),
@@ -229,10 +235,44 @@ pub fn bond_forces_on(
                 simd,
                 &shape,
                 [ux, uy, fx, fy, smax],
-                |n, c| ((pos[n].x - x0[c]) as f32, (pos[n].y - y0[c]) as f32),
+                Coords {
+                    one: |n: usize, c: usize| {
+                        ((pos[n].x - x0[c]) as f32, (pos[n].y - y0[c]) as f32)
+                    },
+                    // The same arithmetic over slices taken once, so that the loop has no
+                    // bounds checks and vectorizes.
+                    run: |n0, c0, xs: &mut [f32], ys: &mut [f32]| {
+                        let m = xs.len();
+                        displacements_in(
+                            &pos[n0..n0 + m],
+                            &x0[c0..c0 + m],
+                            &y0[c0..c0 + m],
+                            xs,
+                            ys,
+                        );
+                    },
+                },
                 |s| (slot_xi[s], slot_len[s]),
                 out,
             )
+        }
+    }
+}
+
+multiversion! {
+    /// A row's positions into the grid (`f64` loop).
+    fn positions_in(pos: &[Vector], xs: &mut [Real], ys: &mut [Real]) {
+        for ((xq, yq), p) in xs.iter_mut().zip(ys.iter_mut()).zip(pos) {
+            (*xq, *yq) = (p.x, p.y);
+        }
+    }
+}
+
+multiversion! {
+    /// A row's displacements from the reference cells `(x0, y0)` into the grid (`f32` loop).
+    fn displacements_in(pos: &[Vector], x0: &[Real], y0: &[Real], xs: &mut [f32], ys: &mut [f32]) {
+        for (((xq, yq), p), (a, b)) in xs.iter_mut().zip(ys.iter_mut()).zip(pos).zip(x0.iter().zip(y0)) {
+            (*xq, *yq) = ((p.x - a) as f32, (p.y - b) as f32);
         }
     }
 }
@@ -247,6 +287,25 @@ trait Lane: Copy + Send + Sync + PartialOrd + AddAssign + SubAssign + Into<Real>
     /// `n` in slot `slot`, from the cells' coordinates (what the precision copies into the grid)
     /// and the bond's stiffness `k`: `[fx, fy, s]`, `s = −∞` for a broken or ghost bond.
     fn bond(slot: Self::Slot, xc: Self, yc: Self, xn: Self, yn: Self, k: f32) -> [Self; 3];
+    /// [`gather_nodes`] in this precision, on [`Simd::selected`].
+    fn gather(
+        cells: &[u32],
+        sums: [&[Self]; 3],
+        force: &mut [Vector],
+        max_stretch: &mut [Real],
+    ) -> Real;
+}
+
+multiversion! {
+    fn gather_f64(cells: &[u32], sums: [&[Real]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
+        gather_nodes(cells, sums, force, max_stretch)
+    }
+}
+
+multiversion! {
+    fn gather_f32(cells: &[u32], sums: [&[f32]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
+        gather_nodes(cells, sums, force, max_stretch)
+    }
 }
 
 /// Coordinates are positions; the slot gives `1/|ξ|`.
@@ -254,6 +313,10 @@ impl Lane for Real {
     const ZERO: Self = 0.0;
     const NEG_INFINITY: Self = Real::NEG_INFINITY;
     type Slot = Real;
+
+    fn gather(c: &[u32], sums: [&[Real]; 3], f: &mut [Vector], s: &mut [Real]) -> Real {
+        gather_f64(c, sums, f, s)
+    }
 
     #[inline(always)]
     fn bond(il: Real, xc: Real, yc: Real, xn: Real, yn: Real, k: f32) -> [Real; 3] {
@@ -274,6 +337,10 @@ impl Lane for f32 {
     const ZERO: Self = 0.0;
     const NEG_INFINITY: Self = f32::NEG_INFINITY;
     type Slot = ([f32; 2], f32);
+
+    fn gather(c: &[u32], sums: [&[f32]; 3], f: &mut [Vector], s: &mut [Real]) -> Real {
+        gather_f32(c, sums, f, s)
+    }
 
     #[inline(always)]
     fn bond(
@@ -329,13 +396,23 @@ struct Grid<'a, T, S> {
     slot: S,
 }
 
-/// [`bond_forces_on`] in precision `T`: `coord(node, cell)` is what the grid holds of a node,
-/// `slot(s)` what a bond needs of slot `s`; `scratch` is `[x, y, fx, fy, smax]` over the cells.
+/// What the grid holds of the nodes: `one(node, cell)` for one node, `run(n0, c0, xs, ys)` for
+/// the nodes `n0..` in the cells `c0..` (as many as `xs` holds), the same values.
+struct Coords<One, Run> {
+    one: One,
+    run: Run,
+}
+
+/// [`bond_forces_on`] in precision `T`: `coord` is what the grid holds of the nodes, `slot(s)`
+/// what a bond needs of slot `s`; `scratch` is `[x, y, fx, fy, smax]` over the cells.
 fn sweep<T: Lane, S: Fn(usize) -> T::Slot + Sync>(
     simd: Simd,
     shape: &Shape,
     scratch: [&mut Vec<T>; 5],
-    coord: impl Fn(usize, usize) -> (T, T) + Sync,
+    coord: Coords<
+        impl Fn(usize, usize) -> (T, T) + Sync,
+        impl Fn(usize, usize, &mut [T], &mut [T]) + Sync,
+    >,
     slot: S,
     (force, max_stretch): (&mut [Vector], &mut [Real]),
 ) -> Real {
@@ -354,15 +431,12 @@ fn sweep<T: Lane, S: Fn(usize) -> T::Slot + Sync>(
             if n1 - n0 == b - a {
                 // The row's nodes fill its span (a convex body's rows do): node `n0 + k` is in
                 // cell `a + k`, a contiguous copy the compiler vectorizes.
-                let c0 = r * w + a;
-                for (k, (xq, yq)) in xr[a..b].iter_mut().zip(&mut yr[a..b]).enumerate() {
-                    (*xq, *yq) = coord(n0 + k, c0 + k);
-                }
+                (coord.run)(n0, r * w + a, &mut xr[a..b], &mut yr[a..b]);
             } else {
                 for n in n0..n1 {
                     let c = shape.cell_of_node[n] as usize;
                     let q = c - r * w;
-                    (xr[q], yr[q]) = coord(n, c);
+                    (xr[q], yr[q]) = (coord.one)(n, c);
                 }
             }
             fxr[a..b].fill(T::ZERO);
@@ -417,28 +491,50 @@ fn sub_from<T: Copy + SubAssign>(dst: &mut [T], src: &[T]) {
     }
 }
 
-/// Copies each node's cell sums back (`force`, `max_stretch`) and returns the largest stretch.
-fn gather<T: Copy + Sync + Into<Real>>(
+/// Copies each node's cell sums back (`force`, `max_stretch`) and returns the largest stretch
+/// (`f64::max` over the nodes: NaN stretches are passed over).
+fn gather<T: Lane>(
     cell_of_node: &[u32],
     [fx, fy, smax]: [&[T]; 3],
     force: &mut [Vector],
     max_stretch: &mut [Real],
 ) -> Real {
     force
-        .par_iter_mut()
-        .zip(max_stretch.par_iter_mut())
-        .zip(cell_of_node.par_iter())
-        .with_min_len(MIN_NODES_PER_TASK)
-        .fold(
-            || Real::NEG_INFINITY,
-            |top, ((f, s), &c)| {
-                let c = c as usize;
-                *f = Vector::new(fx[c].into(), fy[c].into());
-                *s = smax[c].into();
-                top.max(*s)
-            },
-        )
+        .par_chunks_mut(MIN_NODES_PER_TASK)
+        .zip(max_stretch.par_chunks_mut(MIN_NODES_PER_TASK))
+        .zip(cell_of_node.par_chunks(MIN_NODES_PER_TASK))
+        .map(|((f, s), cells)| T::gather(cells, [fx, fy, smax], f, s))
         .reduce(|| Real::NEG_INFINITY, Real::max)
+}
+
+/// [`gather`] on one task's nodes (`cells` their cells).
+#[inline(always)]
+fn gather_nodes<T: Copy + Into<Real>>(
+    cells: &[u32],
+    [fx, fy, smax]: [&[T]; 3],
+    force: &mut [Vector],
+    max_stretch: &mut [Real],
+) -> Real {
+    /// Running maxima: independent chains, so the loop is not one long dependence.
+    const LANES: usize = 8;
+    for ((f, s), &c) in force.iter_mut().zip(max_stretch.iter_mut()).zip(cells) {
+        let c = c as usize;
+        *f = Vector::new(fx[c].into(), fy[c].into());
+        *s = smax[c].into();
+    }
+    // A maximum does not depend on the order it is taken in, but for which of two equal zeros
+    // it keeps; failure compares it with a positive threshold only.
+    let mut top = [Real::NEG_INFINITY; LANES];
+    let blocks = max_stretch.chunks_exact(LANES);
+    let tail = blocks.remainder();
+    for b in blocks {
+        for (t, &v) in top.iter_mut().zip(b) {
+            *t = t.max(v);
+        }
+    }
+    tail.iter()
+        .chain(&top)
+        .fold(Real::NEG_INFINITY, |a, &v| a.max(v))
 }
 
 /// Runs the block's sweep compiled for `simd`, which the caller has checked this CPU runs.
@@ -496,8 +592,9 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
 ) {
     let [fx, fy, sm] = acc;
     let sh = g.shape;
-    let mut tx = [T::ZERO; SEGMENT];
-    let mut ty = [T::ZERO; SEGMENT];
+    let mut tx = [[T::ZERO; SEGMENT]; 2];
+    let mut ty = [[T::ZERO; SEGMENT]; 2];
+    let slots = sh.slot_offset.len();
     for r in block_rows(r0, sh.block, sh.rows, sh.pad) {
         let (a, b) = (sh.row_span[r].0 as usize, sh.row_span[r].1 as usize);
         let mut lo = r * sh.width + a;
@@ -506,35 +603,76 @@ fn block_forces_body<T: Lane, S: Fn(usize) -> T::Slot>(
         let mut kp = sh.row_k[r];
         while lo < end {
             let m = (end - lo).min(SEGMENT);
-            let (tx, ty) = (&mut tx[..m], &mut ty[..m]);
+            let [tx0, tx1] = &mut tx;
+            let [ty0, ty1] = &mut ty;
+            let (tx0, tx1, ty0, ty1) = (&mut tx0[..m], &mut tx1[..m], &mut ty0[..m], &mut ty1[..m]);
             let xc = &g.x[lo..lo + m];
             let yc = &g.y[lo..lo + m];
             let own = lo - base;
-            for (s, &o) in sh.slot_offset.iter().enumerate() {
-                let slot = (g.slot)(s);
+            let mut s = 0;
+            while s < slots {
+                let o = sh.slot_offset[s];
                 let j0 = (lo as isize + o) as usize;
                 let xn = &g.x[j0..j0 + m];
                 let yn = &g.y[j0..j0 + m];
                 let ks = &sh.k[kp + s * m..kp + (s + 1) * m];
+                let slot = (g.slot)(s);
                 let (fxo, fyo, smo) = (
                     &mut fx[own..own + m],
                     &mut fy[own..own + m],
                     &mut sm[own..own + m],
                 );
+                // A slot into a later row (offset past the row's own reach) scatters nothing
+                // into this row, so the next slot's additions to this row's cells may come before
+                // its scatter: the two slots share one pass over the row's sums, and every cell
+                // still takes its additions in the same order (own slot s, own slot s + 1, then
+                // the scatters in slot order), the same bits as one slot at a time.
+                if o as usize > sh.pad && s + 1 < slots {
+                    let o1 = sh.slot_offset[s + 1];
+                    let j1 = (lo as isize + o1) as usize;
+                    let xn1 = &g.x[j1..j1 + m];
+                    let yn1 = &g.y[j1..j1 + m];
+                    let ks1 = &sh.k[kp + (s + 1) * m..kp + (s + 2) * m];
+                    let slot1 = (g.slot)(s + 1);
+                    for q in 0..m {
+                        let [bx, by, bs] = T::bond(slot, xc[q], yc[q], xn[q], yn[q], ks[q]);
+                        let [cx, cy, cs] = T::bond(slot1, xc[q], yc[q], xn1[q], yn1[q], ks1[q]);
+                        tx0[q] = bx;
+                        ty0[q] = by;
+                        tx1[q] = cx;
+                        ty1[q] = cy;
+                        let (mut ax, mut ay, mut am) = (fxo[q], fyo[q], smo[q]);
+                        ax += bx;
+                        ay += by;
+                        am = if bs > am { bs } else { am };
+                        ax += cx;
+                        ay += cy;
+                        am = if cs > am { cs } else { am };
+                        (fxo[q], fyo[q], smo[q]) = (ax, ay, am);
+                    }
+                    let (nb, nb1) = (j0 - base, j1 - base);
+                    sub_from(&mut fx[nb..nb + m], tx0);
+                    sub_from(&mut fy[nb..nb + m], ty0);
+                    sub_from(&mut fx[nb1..nb1 + m], tx1);
+                    sub_from(&mut fy[nb1..nb1 + m], ty1);
+                    s += 2;
+                    continue;
+                }
                 for q in 0..m {
                     let [bx, by, bs] = T::bond(slot, xc[q], yc[q], xn[q], yn[q], ks[q]);
-                    tx[q] = bx;
-                    ty[q] = by;
+                    tx0[q] = bx;
+                    ty0[q] = by;
                     fxo[q] += bx;
                     fyo[q] += by;
                     smo[q] = if bs > smo[q] { bs } else { smo[q] };
                 }
                 let nb = j0 - base;
-                sub_from(&mut fx[nb..nb + m], tx);
-                sub_from(&mut fy[nb..nb + m], ty);
+                sub_from(&mut fx[nb..nb + m], tx0);
+                sub_from(&mut fy[nb..nb + m], ty0);
+                s += 1;
             }
             lo += m;
-            kp += sh.slot_offset.len() * m;
+            kp += slots * m;
         }
     }
 }
@@ -735,6 +873,13 @@ mod tests {
                 };
                 let portable = run(Simd::Portable, &mut bonds.grid);
                 assert!(portable.0.iter().any(|b| f64::from_bits(b[0]) != 0.0));
+                // The returned maximum is the largest of the nodes' stretches.
+                let top = portable
+                    .0
+                    .iter()
+                    .map(|b| f64::from_bits(b[2]))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(f64::from_bits(portable.1), top);
                 for &simd in &paths {
                     assert!(
                         run(simd, &mut bonds.grid) == portable,

@@ -18,14 +18,21 @@ pub fn half_kick_and_drift(
     mass: &[Real],
     dt: Real,
 ) {
-    pos.par_iter_mut()
-        .zip(vel.par_iter_mut())
-        .zip(force.par_iter().zip(mass.par_iter()))
-        .with_min_len(MIN_NODES_PER_TASK)
-        .for_each(|((x, v), (f, m))| {
+    pos.par_chunks_mut(MIN_NODES_PER_TASK)
+        .zip(vel.par_chunks_mut(MIN_NODES_PER_TASK))
+        .zip(force.par_chunks(MIN_NODES_PER_TASK))
+        .zip(mass.par_chunks(MIN_NODES_PER_TASK))
+        .for_each(|(((x, v), f), m)| kick_and_drift_nodes(x, v, f, m, dt));
+}
+
+multiversion! {
+    /// [`half_kick_and_drift`] on one task's nodes.
+    fn kick_and_drift_nodes(pos: &mut [Vector], vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) {
+        for (((x, v), f), m) in pos.iter_mut().zip(vel.iter_mut()).zip(force).zip(mass) {
             *v += *f * (0.5 * dt / m);
             *x += *v * dt;
-        });
+        }
+    }
 }
 
 /// `v += f/m·dt/2` for every node; returns the largest `|v|²` after the kick, or NaN if a
@@ -40,20 +47,25 @@ pub fn half_kick(vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) 
         .par_chunks_mut(MIN_NODES_PER_TASK)
         .zip(force.par_chunks(MIN_NODES_PER_TASK))
         .zip(mass.par_chunks(MIN_NODES_PER_TASK))
-        .map(|((v, f), m)| {
-            let mut top = 0u64;
-            for ((v, f), m) in v.iter_mut().zip(f).zip(m) {
-                *v += *f * (0.5 * dt / m);
-                top = top.max(v.length_squared().to_bits());
-            }
-            top
-        })
+        .map(|((v, f), m)| kick_nodes(v, f, m, dt))
         .max()
         .unwrap_or(0);
     if top < Real::INFINITY.to_bits() {
         Real::from_bits(top)
     } else {
         Real::NAN
+    }
+}
+
+multiversion! {
+    /// [`half_kick`] on one task's nodes: the largest `|v|²` after the kick, by its bits.
+    fn kick_nodes(vel: &mut [Vector], force: &[Vector], mass: &[Real], dt: Real) -> u64 {
+        let mut top = 0u64;
+        for ((v, f), m) in vel.iter_mut().zip(force).zip(mass) {
+            *v += *f * (0.5 * dt / m);
+            top = top.max(v.length_squared().to_bits());
+        }
+        top
     }
 }
 

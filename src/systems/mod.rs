@@ -1,6 +1,9 @@
 //! The step's systems. Each file pairs a pure kernel on slices (tested and benchmarked without a
 //! `World`) with the thin system that hands it a body's components.
 
+#[macro_use]
+mod multiversion;
+
 pub mod contact;
 pub mod damping;
 pub mod end_of_test;
