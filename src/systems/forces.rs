@@ -289,7 +289,8 @@ trait Lane: Copy + Send + Sync + PartialOrd + AddAssign + SubAssign + Into<Real>
     fn bond(slot: Self::Slot, xc: Self, yc: Self, xn: Self, yn: Self, k: f32) -> [Self; 3];
     /// [`gather_nodes`] in this precision, on [`Simd::selected`].
     fn gather(
-        cells: &[u32],
+        shape: &Shape<'_>,
+        first: usize,
         sums: [&[Self]; 3],
         force: &mut [Vector],
         max_stretch: &mut [Real],
@@ -297,14 +298,14 @@ trait Lane: Copy + Send + Sync + PartialOrd + AddAssign + SubAssign + Into<Real>
 }
 
 multiversion! {
-    fn gather_f64(cells: &[u32], sums: [&[Real]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
-        gather_nodes(cells, sums, force, max_stretch)
+    fn gather_f64(shape: &Shape<'_>, first: usize, sums: [&[Real]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
+        gather_nodes(shape, first, sums, force, max_stretch)
     }
 }
 
 multiversion! {
-    fn gather_f32(cells: &[u32], sums: [&[f32]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
-        gather_nodes(cells, sums, force, max_stretch)
+    fn gather_f32(shape: &Shape<'_>, first: usize, sums: [&[f32]; 3], force: &mut [Vector], max_stretch: &mut [Real]) -> Real {
+        gather_nodes(shape, first, sums, force, max_stretch)
     }
 }
 
@@ -314,8 +315,14 @@ impl Lane for Real {
     const NEG_INFINITY: Self = Real::NEG_INFINITY;
     type Slot = Real;
 
-    fn gather(c: &[u32], sums: [&[Real]; 3], f: &mut [Vector], s: &mut [Real]) -> Real {
-        gather_f64(c, sums, f, s)
+    fn gather(
+        g: &Shape<'_>,
+        n: usize,
+        sums: [&[Real]; 3],
+        f: &mut [Vector],
+        s: &mut [Real],
+    ) -> Real {
+        gather_f64(g, n, sums, f, s)
     }
 
     #[inline(always)]
@@ -338,8 +345,14 @@ impl Lane for f32 {
     const NEG_INFINITY: Self = f32::NEG_INFINITY;
     type Slot = ([f32; 2], f32);
 
-    fn gather(c: &[u32], sums: [&[f32]; 3], f: &mut [Vector], s: &mut [Real]) -> Real {
-        gather_f32(c, sums, f, s)
+    fn gather(
+        g: &Shape<'_>,
+        n: usize,
+        sums: [&[f32]; 3],
+        f: &mut [Vector],
+        s: &mut [Real],
+    ) -> Real {
+        gather_f32(g, n, sums, f, s)
     }
 
     #[inline(always)]
@@ -447,7 +460,7 @@ fn sweep<T: Lane, S: Fn(usize) -> T::Slot + Sync>(
     two_phase(w, shape.block, [fx, fy, sm], |r0, base, acc| {
         block_forces(simd, &grid, r0, base, acc);
     });
-    gather(shape.cell_of_node, [fx, fy, sm], force, max_stretch)
+    gather(shape, [fx, fy, sm], force, max_stretch)
 }
 
 /// Runs `block(first_row, cell_offset, [fx, fy, smax])` on every block of `block_rows` grid rows,
@@ -494,7 +507,7 @@ fn sub_from<T: Copy + SubAssign>(dst: &mut [T], src: &[T]) {
 /// Copies each node's cell sums back (`force`, `max_stretch`) and returns the largest stretch
 /// (`f64::max` over the nodes: NaN stretches are passed over).
 fn gather<T: Lane>(
-    cell_of_node: &[u32],
+    shape: &Shape,
     [fx, fy, smax]: [&[T]; 3],
     force: &mut [Vector],
     max_stretch: &mut [Real],
@@ -502,25 +515,57 @@ fn gather<T: Lane>(
     force
         .par_chunks_mut(MIN_NODES_PER_TASK)
         .zip(max_stretch.par_chunks_mut(MIN_NODES_PER_TASK))
-        .zip(cell_of_node.par_chunks(MIN_NODES_PER_TASK))
-        .map(|((f, s), cells)| T::gather(cells, [fx, fy, smax], f, s))
+        .enumerate()
+        .map(|(i, (f, s))| T::gather(shape, i * MIN_NODES_PER_TASK, [fx, fy, smax], f, s))
         .reduce(|| Real::NEG_INFINITY, Real::max)
 }
 
-/// [`gather`] on one task's nodes (`cells` their cells).
+/// [`gather`] on the nodes from `first` on (as many as `force` holds).
 #[inline(always)]
 fn gather_nodes<T: Copy + Into<Real>>(
-    cells: &[u32],
+    shape: &Shape,
+    first: usize,
     [fx, fy, smax]: [&[T]; 3],
     force: &mut [Vector],
     max_stretch: &mut [Real],
 ) -> Real {
     /// Running maxima: independent chains, so the loop is not one long dependence.
     const LANES: usize = 8;
-    for ((f, s), &c) in force.iter_mut().zip(max_stretch.iter_mut()).zip(cells) {
-        let c = c as usize;
-        *f = Vector::new(fx[c].into(), fy[c].into());
-        *s = smax[c].into();
+    let (w, end) = (shape.width, first + force.len());
+    let mut n = first;
+    // Row by row: where a row's nodes fill its span (every row of a convex body), its nodes'
+    // cells are consecutive and the copy is a contiguous loop.
+    while n < end {
+        let r = shape.cell_of_node[n] as usize / w;
+        let (n0, n1) = (shape.row_nodes[r] as usize, shape.row_nodes[r + 1] as usize);
+        let (a, b) = (shape.row_span[r].0 as usize, shape.row_span[r].1 as usize);
+        let stop = n1.min(end);
+        let (f, s) = (
+            &mut force[n - first..stop - first],
+            &mut max_stretch[n - first..stop - first],
+        );
+        if n1 - n0 == b - a {
+            let c = r * w + a + (n - n0);
+            let m = stop - n;
+            let (x, y, z) = (&fx[c..c + m], &fy[c..c + m], &smax[c..c + m]);
+            for ((f, s), ((&x, &y), &z)) in
+                f.iter_mut().zip(s.iter_mut()).zip(x.iter().zip(y).zip(z))
+            {
+                *f = Vector::new(x.into(), y.into());
+                *s = z.into();
+            }
+        } else {
+            for ((f, s), &c) in f
+                .iter_mut()
+                .zip(s.iter_mut())
+                .zip(&shape.cell_of_node[n..stop])
+            {
+                let c = c as usize;
+                *f = Vector::new(fx[c].into(), fy[c].into());
+                *s = smax[c].into();
+            }
+        }
+        n = stop;
     }
     // A maximum does not depend on the order it is taken in, but for which of two equal zeros
     // it keeps; failure compares it with a positive threshold only.
