@@ -10,7 +10,7 @@ use perigrain::scene::{Body, Derived, ImpactSpec, Loading, estimate_duration};
 
 /// Steps of `scenes/brazilian.ron` at 256 nodes per diameter, run with this engine (README § What
 /// a run prints; a run takes 8 s on 2 cores, too long for the suite).
-const DEFAULT_SCENE_STEPS: f64 = 6_612.0;
+const DEFAULT_SCENE_STEPS: f64 = 5_204.0;
 /// The largest relative error allowed: the estimate assumes the reference population's mean
 /// strength, and one sample scatters around it by ±15% (docs/study-256-square).
 const TOLERANCE: f64 = 0.3;
@@ -44,7 +44,7 @@ fn assert_close(what: &str, estimate: f64, real: f64) {
 #[test]
 fn the_default_scene_is_estimated_within_30_percent() {
     let scene = common::shipped_scene("brazilian.ron");
-    // 5 844 against 6 612 (at 3.015 dx: 8 506 against 8 682); the constant-speed figure, travel over the final speed, said 47 535
+    // 4 546 against 5 204 (at the step of 0.7: 5 844 against 6 612; at 3.015 dx: 8 506 against 8 682); the constant-speed figure, travel over the final speed, said 47 535
     // when the run took 10 043.
     assert_close("brazilian.ron", estimated(&scene), DEFAULT_SCENE_STEPS);
 }

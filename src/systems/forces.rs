@@ -164,8 +164,9 @@ pub fn bond_forces(
     bond_forces_on(Simd::selected(), pos, grid, force, max_stretch)
 }
 
-/// [`bond_forces`] on the path `simd`, which this CPU must run ([`Simd::available`]; panics
-/// otherwise).
+/// [`bond_forces`] with its sweep on the path `simd`, which this CPU must run
+/// ([`Simd::available`]; panics otherwise); the copies into and out of the grid run on
+/// [`Simd::selected`], as every pass over the nodes does (the bits are the same either way).
 pub fn bond_forces_on(
     simd: Simd,
     pos: &[Vector],

@@ -43,6 +43,18 @@ fn total(sim: &Sim) -> Real {
     kinetic_energy(n) + strain_energy(n, b)
 }
 
+/// The largest `|E − E0|/E0` over [`STEPS`] steps of `s`, sampled every 10 steps.
+fn worst_energy_error(s: &Scene) -> Real {
+    let mut sim = Sim::from_scene(s).expect("a valid energy scene");
+    let e0 = total(&sim);
+    let mut worst: Real = 0.0;
+    while sim.clock().step < STEPS && sim.ended().is_none() {
+        sim.run_steps(10);
+        worst = worst.max(((total(&sim) - e0) / e0).abs());
+    }
+    worst
+}
+
 /// Case 5.
 pub fn energy_conservation(mode: Mode) -> CaseReport {
     energy_case(&energy_scene(mode))
@@ -130,6 +142,16 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         verdict,
         1.0,
         Tolerance::Absolute(0.0),
+    ));
+    // The shipped Brazilian scenes step at 0.9 of the limit; what that costs in energy error.
+    let brazilian_safety = 0.9;
+    let mut longer = s.clone();
+    longer.time_step = TimeStepSpec::Auto {
+        safety: brazilian_safety,
+    };
+    r.note(format!(
+        "at {brazilian_safety} of dt_crit (the Brazilian scenes' step) max |ΔE|/E0 over {STEPS} steps is {:.2e}, above this case's limit, which is set for the default 0.7; the Brazilian tests' peaks and fragments were measured against 0.7 instead (docs/LOADING.md § The time step).",
+        worst_energy_error(&longer)
     ));
     let (nx, ny) = s.body.rect_cells().unwrap_or((0, 0));
     r.note(format!(
