@@ -24,8 +24,8 @@ pub struct StudyArgs {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Tests run at once, each on threads/jobs threads (default: as many as threads, one
-    /// single-threaded test per core; the faster at 64 nodes per diameter, within 5% of one test
-    /// on every thread at 256).
+    /// single-threaded test per core; the faster at 64 nodes per diameter, as fast as one test on
+    /// every thread at 256 within the measurements' noise).
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
     /// No progress output.

@@ -7,7 +7,7 @@
 use crate::fit::line_fit;
 use crate::math::Real;
 use crate::resources::{Clock, EndReason};
-use crate::scene::{Body, Scene, SceneError, TimeStepSpec};
+use crate::scene::{Body, Derived, Scene, SceneError, TimeStepSpec};
 use crate::sim::Sim;
 
 use super::measure::{kinetic_energy, strain_energy};
@@ -43,16 +43,45 @@ fn total(sim: &Sim) -> Real {
     kinetic_energy(n) + strain_energy(n, b)
 }
 
-/// The largest `|E − E0|/E0` over [`STEPS`] steps of `s`, sampled every 10 steps.
-fn worst_energy_error(s: &Scene) -> Real {
+/// A conservation run: the start's total energy, `ΔE/E0` every 10 steps from step 0, the largest
+/// `|ΔE|/E0`, and the steps run (fewer than [`STEPS`] if the run ended, i.e. blew up).
+struct Conservation {
+    e0: Real,
+    drift: Vec<(Real, Real)>,
+    worst: Real,
+    steps: u64,
+}
+
+fn conservation_run(s: &Scene) -> Conservation {
     let mut sim = Sim::from_scene(s).expect("a valid energy scene");
     let e0 = total(&sim);
+    let mut drift: Vec<(Real, Real)> = vec![(0.0, 0.0)];
     let mut worst: Real = 0.0;
-    while sim.clock().step < STEPS && sim.ended().is_none() {
+    while sim.clock().step < STEPS {
         sim.run_steps(10);
-        worst = worst.max(((total(&sim) - e0) / e0).abs());
+        if sim.ended().is_some() && sim.clock().step < STEPS {
+            break;
+        }
+        let rel = (total(&sim) - e0) / e0;
+        worst = worst.max(rel.abs());
+        drift.push((sim.clock().step as Real, rel));
     }
-    worst
+    Conservation {
+        e0,
+        drift,
+        worst,
+        steps: sim.clock().step,
+    }
+}
+
+/// The step safety of the shipped Brazilian scenes (`scenes/brazilian.ron`), read from the scene.
+fn brazilian_safety() -> Real {
+    let scene = crate::scene::from_str(include_str!("../../scenes/brazilian.ron"))
+        .expect("the shipped scene");
+    match scene.time_step {
+        TimeStepSpec::Auto { safety } => safety,
+        TimeStepSpec::Fixed(_) => unreachable!("the default scene's step is Auto"),
+    }
 }
 
 /// Case 5.
@@ -68,22 +97,13 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         "Energy conservation without damping and contact",
         &["scenes/verification/energy.ron"],
     );
-    let mut sim = Sim::from_scene(s).expect("a valid energy scene");
-    let d = sim.derived().clone();
-    let e0 = total(&sim);
-    let mut drift: Vec<(Real, Real)> = vec![(0.0, 0.0)];
-    let mut worst: Real = 0.0;
-    let every = 10;
-    while sim.clock().step < STEPS {
-        sim.run_steps(every);
-        if sim.ended().is_some() && sim.clock().step < STEPS {
-            break;
-        }
-        let rel = (total(&sim) - e0) / e0;
-        worst = worst.max(rel.abs());
-        drift.push((sim.clock().step as Real, rel));
-    }
-    let steps = sim.clock().step;
+    let d = Derived::new(s);
+    let Conservation {
+        e0,
+        drift,
+        worst,
+        steps,
+    } = conservation_run(s);
     let slope = line_fit(drift.iter().copied()).map_or(Real::NAN, |l| l.slope);
     r.check(Check::new(
         format!(
@@ -143,15 +163,13 @@ pub fn energy_case(s: &Scene) -> CaseReport {
         1.0,
         Tolerance::Absolute(0.0),
     ));
-    // The shipped Brazilian scenes step at 0.9 of the limit; what that costs in energy error.
-    let brazilian_safety = 0.9;
+    // The shipped Brazilian scenes take a longer step than this case's; what it costs here.
+    let safety = brazilian_safety();
     let mut longer = s.clone();
-    longer.time_step = TimeStepSpec::Auto {
-        safety: brazilian_safety,
-    };
+    longer.time_step = TimeStepSpec::Auto { safety };
     r.note(format!(
-        "at {brazilian_safety} of dt_crit (the Brazilian scenes' step) max |ΔE|/E0 over {STEPS} steps is {:.2e}, above this case's limit, which is set for the default 0.7; the Brazilian tests' peaks and fragments were measured against 0.7 instead (docs/LOADING.md § The time step).",
-        worst_energy_error(&longer)
+        "at {safety} of dt_crit (the Brazilian scenes' step) max |ΔE|/E0 over {STEPS} steps is {:.2e}, above this case's limit, which is set for the default 0.7; the Brazilian tests' peaks and fragments were measured against 0.7 instead (docs/LOADING.md § The time step).",
+        conservation_run(&longer).worst
     ));
     let (nx, ny) = s.body.rect_cells().unwrap_or((0, 0));
     r.note(format!(
