@@ -52,7 +52,7 @@ pub fn breakage_bracket(m: &Merged) -> Option<BreakageBracket> {
             .iter()
             .filter(|r| r.point == p.index && r.ok())
             .collect();
-        let reference = p.reference.and_then(|k| {
+        let reference = p.references.first().and_then(|&k| {
             m.references
                 .iter()
                 .find(|r| r.point == k && r.ok())

@@ -110,6 +110,20 @@ impl StudyScene for Scene3D {
     fn set_seed(&mut self, seed: u64) {
         self.seed = seed;
     }
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    fn turn_degrees(&self) -> f64 {
+        self.rotation().to_axis_angle().1.to_degrees()
+    }
+    fn turned(mut self, i: u32, _n: u32) -> Self {
+        // A defect-free sphere draws nothing but its rotation from its seed, so turn 0 is the
+        // `DefectFree` reference of a base whose orientation is `Random`.
+        let Body3::Sphere { orientation, .. } = &mut self.body;
+        *orientation = Orientation3::Random;
+        self.seed = u64::from(i);
+        self
+    }
     fn d_over_d0(&self) -> Option<f64> {
         match self.defects {
             Defects3::Random { d_over_d0, .. } => Some(d_over_d0),
@@ -292,7 +306,7 @@ impl StudyTest for Scene3D {
         let o = &scene.output;
         let fragments = flood_fill3(body, &damage, o.damage_threshold, o.min_fragment_nodes);
         let t = sim.test();
-        row.grid_rotation = scene.rotation().to_axis_angle().1.to_degrees();
+        row.grid_rotation = scene.turn_degrees();
         row.defects_total = sim.built.pennies;
         row.defects_in_disk = sim.built.pennies_inside;
         row.defects_cracked = pennies_cracked(&sim);

@@ -21,7 +21,7 @@ use super::damage::DamageField;
 use super::figures::{self, WeibullPanel};
 pub use super::merge::{Merged, MergedOf, merge};
 use super::runner::{DAMAGE_DIR, SHARD_FILE, STUDY_RON, damage_path, study_text};
-use super::spec::{Analysis, Point, Reference, TestKey, sample_seed};
+use super::spec::{Analysis, Point, Reference, TestKey, group_sigma_th, sample_seed};
 use super::stats::{self, Interval, LinearFit, Weibull};
 use super::table::{self, REFERENCES_CSV, TESTS_CSV, TestRow, write_atomic};
 use crate::analysis::flood_fill;
@@ -81,8 +81,11 @@ pub struct PointFit {
     pub values: Vec<f64>,
     /// `D/D0`.
     pub d_over_d0: Option<f64>,
-    /// Reference index.
+    /// Its first reference test (`point` of `references.csv`).
     pub reference: Option<usize>,
+    /// All its reference tests, whose mean strength is `sigma_th` (several with
+    /// `reference: Turned(n)`).
+    pub references: Vec<usize>,
     /// `σ_th` used (Pa).
     pub sigma_th: f64,
     /// `E·s0` of the point's scene (Pa).
@@ -164,6 +167,8 @@ pub struct ReferenceFit {
     pub e_s0: f64,
     /// `σ_th/(E·s0)`.
     pub sigma_th_over_e_s0: f64,
+    /// The lattice's turn (degrees).
+    pub grid_rotation: f64,
 }
 
 /// Everything `fits.json` holds.
@@ -357,17 +362,18 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 sigma_th: r.sigma_t,
                 e_s0: es0,
                 sigma_th_over_e_s0: r.sigma_t / es0,
+                grid_rotation: r.grid_rotation,
             }
         })
         .collect();
-    let sigma_th_of = |p: &Point| match (study.reference, p.reference) {
-        (Reference::Value(v), _) => v,
-        (_, Some(r)) => m
-            .references
-            .iter()
-            .find(|row| row.point == r && row.ok())
-            .map_or(f64::NAN, |row| row.sigma_t),
-        (_, None) => f64::NAN,
+    let sigma_th_of = |p: &Point| match study.reference {
+        Reference::Value(v) => v,
+        _ => group_sigma_th(&p.references, |r| {
+            m.references
+                .iter()
+                .find(|row| row.point == r && row.ok())
+                .map(|row| row.sigma_t)
+        }),
     };
     let mut pooled: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     let mut comminution_inputs: Vec<SizeInput> = Vec::new();
@@ -443,7 +449,8 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
                 label: p.label.clone(),
                 values: p.values.iter().map(|v| v.as_f64()).collect(),
                 d_over_d0: p.d_over_d0(),
-                reference: p.reference,
+                reference: p.references.first().copied(),
+                references: p.references.clone(),
                 sigma_th: th,
                 e_s0: e_s0(&p.scene),
                 tests_ok: ok.len(),
@@ -502,7 +509,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
         references,
         sigma_th_value: match study.reference {
             Reference::Value(v) => Some(v),
-            Reference::DefectFree => None,
+            Reference::DefectFree | Reference::Turned(_) => None,
         },
         damage_threshold: t_scene,
         thresholds,
@@ -1088,6 +1095,45 @@ pub(crate) fn fmt_ci(i: &Interval) -> String {
     }
 }
 
+/// For each group of several reference tests (the points' `references`, each group once), the
+/// σ_th it gives and how far one turn lies from it: what a single orientation's reference would
+/// have put on every σ_t/σ_th of its points. `references` holds each reference test's index and
+/// strength.
+pub(super) fn turn_spread<'a>(
+    groups: impl Iterator<Item = &'a [usize]>,
+    references: impl Iterator<Item = (usize, f64)>,
+) -> String {
+    let references: Vec<(usize, f64)> = references.collect();
+    let sigma_th = |r: usize| references.iter().find(|f| f.0 == r).map(|f| f.1);
+    let mut s = String::new();
+    let mut seen: Vec<&[usize]> = Vec::new();
+    for g in groups {
+        if g.len() < 2 || seen.contains(&g) {
+            continue;
+        }
+        seen.push(g);
+        let v: Vec<f64> = g.iter().filter_map(|&r| sigma_th(r)).collect();
+        let mean = stats::mean(&v);
+        let sd = stats::std_dev(&v);
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let _ = writeln!(
+            s,
+            "References {}–{}: σ_th = {mean:.5e} Pa, their mean; one turn's σ_th lies {:.2}% from it (sd), from {:+.2}% to {:+.2}%, so the mean carries {:.2}% (standard error).\n",
+            g[0],
+            g[g.len() - 1],
+            100.0 * sd / mean,
+            100.0 * (lo / mean - 1.0),
+            100.0 * (hi / mean - 1.0),
+            100.0 * sd / mean / (v.len() as f64).sqrt()
+        );
+    }
+    s
+}
+
 fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
     let study = &m.plan.study;
     let base = study.base_scene();
@@ -1164,21 +1210,28 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
             let _ = writeln!(s, "σ_th = {v:.6e} Pa (given); E·s0 = {e_s0}.\n");
         }
         None => {
+            let turned = match m.plan.study.reference {
+                Reference::Turned(n) => format!(
+                    ", the mean of {n} such tests with the lattice turned to the midpoints of {n} equal parts of half its period (`reference: Turned({n})`)"
+                ),
+                _ => String::new(),
+            };
             let _ = writeln!(
                 s,
-                "σ_th is the tensile strength 2F/(πD) of the same test on a defect-free disk at the same resolution.\n"
+                "σ_th is the tensile strength 2F/(πD) of the same test on a defect-free disk at the same resolution{turned}.\n"
             );
             let _ = writeln!(
                 s,
-                "| reference | nodes/D | status | peak force (N/m) | σ_th (Pa) | E·s0 (Pa) | σ_th/(E·s0) |"
+                "| reference | nodes/D | lattice turned (°) | status | peak force (N/m) | σ_th (Pa) | E·s0 (Pa) | σ_th/(E·s0) |"
             );
-            let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+            let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
             for r in &fits.references {
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {} | {:.5e} | {:.5e} | {:.5e} | {:.4} |",
+                    "| {} | {} | {:.2} | {} | {:.5e} | {:.5e} | {:.5e} | {:.4} |",
                     r.reference,
                     r.nodes_per_diameter,
+                    r.grid_rotation,
                     r.status,
                     r.peak_force,
                     r.sigma_th,
@@ -1187,6 +1240,10 @@ fn report_md(m: &Merged, fits: &Fits, made: &[(String, String)]) -> String {
                 );
             }
             s.push('\n');
+            s.push_str(&turn_spread(
+                fits.points.iter().map(|p| p.references.as_slice()),
+                fits.references.iter().map(|f| (f.reference, f.sigma_th)),
+            ));
         }
     }
     let _ = writeln!(s, "## Summary per point\n");

@@ -20,7 +20,7 @@ use super::report::{
     FIGURES_DIR, PowerLaw, SizePoint, WeibullFit, fmt_ci, point_ratios, size_effect, weibull_fits,
     weibull_panel, write_merged,
 };
-use super::spec::{Reference, Study, sample_seed};
+use super::spec::{Reference, Study, group_sigma_th, sample_seed};
 use super::stats;
 use super::table::{TestRow, write_atomic};
 use crate::dim3::scene::{Body3, Defects3, Loading3, Scene3D};
@@ -40,6 +40,8 @@ pub struct Point3Fit {
     pub values: Vec<f64>,
     /// `D/D0`.
     pub d_over_d0: Option<f64>,
+    /// Its reference tests (`point` of `references.csv`), whose mean strength is `sigma_th`.
+    pub references: Vec<usize>,
     /// `σ_th` used (Pa).
     pub sigma_th: f64,
     /// Successful tests.
@@ -139,20 +141,20 @@ pub fn fits3(m: &Merged3) -> Fits3 {
             lattice_rotation_deg: r.grid_rotation,
         })
         .collect();
-    let sigma_th_of = |reference: Option<usize>| match (study.reference, reference) {
-        (Reference::Value(v), _) => v,
-        (_, Some(r)) => m
-            .references
-            .iter()
-            .find(|row| row.point == r && row.ok())
-            .map_or(f64::NAN, |row| row.sigma_t),
-        (_, None) => f64::NAN,
+    let sigma_th_of = |group: &[usize]| match study.reference {
+        Reference::Value(v) => v,
+        _ => group_sigma_th(group, |r| {
+            m.references
+                .iter()
+                .find(|row| row.point == r && row.ok())
+                .map(|row| row.sigma_t)
+        }),
     };
     let points: Vec<Point3Fit> = plan
         .points
         .iter()
         .map(|p| {
-            let th = sigma_th_of(p.reference);
+            let th = sigma_th_of(&p.references);
             let all: Vec<&TestRow> = m.rows.iter().filter(|r| r.point == p.index).collect();
             let ok: Vec<&TestRow> = all.iter().copied().filter(|r| r.ok()).collect();
             let ratio: Vec<f64> = ok.iter().map(|r| r.sigma_t / th).collect();
@@ -168,6 +170,7 @@ pub fn fits3(m: &Merged3) -> Fits3 {
                 label: p.label.clone(),
                 values: p.values.iter().map(|v| v.as_f64()).collect(),
                 d_over_d0: p.d_over_d0(),
+                references: p.references.clone(),
                 sigma_th: th,
                 tests_ok: ok.len(),
                 tests_failed: all.len() - ok.len(),
@@ -210,7 +213,7 @@ pub fn fits3(m: &Merged3) -> Fits3 {
         references,
         sigma_th_value: match study.reference {
             Reference::Value(v) => Some(v),
-            Reference::DefectFree => None,
+            Reference::DefectFree | Reference::Turned(_) => None,
         },
         damage_threshold: m
             .plan
@@ -408,6 +411,10 @@ fn report_md3(m: &Merged3, fits: &Fits3, made: &[(String, String)]) -> String {
             r.reference, r.status, r.peak_force, r.sigma_th, r.lattice_rotation_deg
         );
     }
+    s.push_str(&super::report::turn_spread(
+        fits.points.iter().map(|p| p.references.as_slice()),
+        fits.references.iter().map(|f| (f.reference, f.sigma_th)),
+    ));
     let _ = writeln!(
         s,
         "| point | ok | σ_t/σ_th mean ± sem | std | Weibull m (regression) [95% bootstrap] | \

@@ -17,7 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::StudyError;
 use super::damage::DamageField;
-use super::spec::{Plan, PlanOf, Reference, Study, StudyScene, TestKey};
+use super::spec::{Plan, PlanOf, Reference, Study, StudyScene, TestKey, group_sigma_th};
 use super::table::{self, Appender, REFERENCES_CSV, StudyLock, TESTS_CSV, TestRow};
 use crate::components::{Defect, Lattice};
 use crate::discretize::segments_cross;
@@ -183,6 +183,7 @@ pub fn run_study<S: StudyTest>(
     let mut sigma_th: HashMap<usize, f64> = HashMap::new();
     for r in &read.rows {
         if let TestKey::Reference(i) = r.key() {
+            check_reference_row(plan, dir, r, i)?;
             sigma_th.insert(i, if r.ok() { r.sigma_t } else { f64::NAN });
         }
     }
@@ -226,6 +227,29 @@ pub fn run_study<S: StudyTest>(
         );
     }
     let done: HashSet<TestKey> = read.rows.iter().map(TestRow::key).collect();
+    let th = points_sigma_th(plan, &sigma_th);
+    let restated = restate_sigma_th(&read.rows, &th);
+    if !restated.is_empty() {
+        // Rows done against other reference tests (the folder's `reference` was changed and its
+        // references.csv removed): σ_th enters nothing of a test but its two σ_th columns, so
+        // they take the present references' value instead of the test being rerun.
+        drop(tests_out);
+        let rows: Vec<TestRow> = read
+            .rows
+            .iter()
+            .map(|r| restated.get(&r.key()).cloned().unwrap_or_else(|| r.clone()))
+            .collect();
+        table::write_rows(&dir.join(TESTS_CSV), &rows)?;
+        tests_out = Appender::open(&dir.join(TESTS_CSV))?.0;
+        if !opts.quiet {
+            eprintln!(
+                "{}: {} rows of {} took σ_th from other references; their sigma_th and sigma_t_over_sigma_th now hold the present references' σ_th",
+                plan.study.name,
+                restated.len(),
+                dir.join(TESTS_CSV).display()
+            );
+        }
+    }
     let todo: Vec<TestKey> = keys
         .iter()
         .copied()
@@ -247,15 +271,6 @@ pub fn run_study<S: StudyTest>(
             dir.display()
         );
     }
-    let mut th: HashMap<usize, f64> = HashMap::new();
-    for p in &plan.points {
-        let v = match (plan.study.reference, p.reference) {
-            (Reference::Value(v), _) => v,
-            (_, Some(r)) => *sigma_th.get(&r).unwrap_or(&f64::NAN),
-            (_, None) => f64::NAN,
-        };
-        th.insert(p.index, v);
-    }
     progress.start(todo.len());
     run_parallel(
         plan,
@@ -274,6 +289,79 @@ pub fn run_study<S: StudyTest>(
     progress.finish();
     report.wall_seconds = start.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// `σ_th` of each point, from the strengths of the reference tests done (NaN for a point whose
+/// references did not all run or succeed).
+fn points_sigma_th<S: StudyScene>(
+    plan: &PlanOf<S>,
+    sigma_th: &HashMap<usize, f64>,
+) -> HashMap<usize, f64> {
+    plan.points
+        .iter()
+        .map(|p| {
+            let v = match plan.study.reference {
+                Reference::Value(v) => v,
+                _ => group_sigma_th(&p.references, |r| sigma_th.get(&r).copied()),
+            };
+            (p.index, v)
+        })
+        .collect()
+}
+
+/// The sample rows whose `sigma_th` is not their point's present one (to the bit; NaN equal to
+/// NaN), with both σ_th columns restated.
+fn restate_sigma_th(rows: &[TestRow], th: &HashMap<usize, f64>) -> HashMap<TestKey, TestRow> {
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    rows.iter()
+        .filter(|r| matches!(r.key(), TestKey::Sample { .. }))
+        .filter_map(|r| {
+            let v = *th.get(&r.point)?;
+            (!same(r.sigma_th, v)).then(|| {
+                let mut r = r.clone();
+                r.sigma_th = v;
+                r.sigma_t_over_sigma_th = r.sigma_t / v;
+                (r.key(), r)
+            })
+        })
+        .collect()
+}
+
+/// Refuses a row of references.csv that another reference test gave: one whose seed or
+/// lattice turn is not that of the plan's reference `i` (an older file without the turn passes
+/// on its seed), which a change of the study's `reference` leaves behind.
+fn check_reference_row<S: StudyScene>(
+    plan: &PlanOf<S>,
+    dir: &Path,
+    row: &TestRow,
+    i: usize,
+) -> Result<(), StudyError> {
+    let key = TestKey::Reference(i);
+    let mismatch = |what: String| {
+        Err(StudyError::Mismatch {
+            dir: dir.into(),
+            message: format!(
+                "row {i} of its {REFERENCES_CSV} is another reference test than this study's reference {i} ({what}); remove {REFERENCES_CSV} to run the study's references (the samples are kept, and their σ_th columns restated)"
+            ),
+        })
+    };
+    let Some(scene) = plan.references.get(i) else {
+        return mismatch(format!(
+            "the study has {} reference tests",
+            plan.references.len()
+        ));
+    };
+    if row.seed != plan.seed(key) {
+        return mismatch(format!("seed {} against {}", row.seed, plan.seed(key)));
+    }
+    let turn = scene.turn_degrees();
+    if row.grid_rotation.is_finite() && (row.grid_rotation - turn).abs() > 1e-9 {
+        return mismatch(format!(
+            "the lattice turned by {}° against {turn}°",
+            row.grid_rotation
+        ));
+    }
+    Ok(())
 }
 
 /// Writes `name` in `dir` with `text` if missing; if present and `same(old)` is false and the
@@ -488,10 +576,7 @@ pub fn run_test(
         crate::scene::Defects::Random { d_over_d0, .. } => Some(d_over_d0),
         _ => None,
     };
-    let grid_rotation = match scene.body {
-        Body::Disk { grid_rotation, .. } => grid_rotation,
-        _ => 0.0,
-    };
+    let grid_rotation = scene.turn_degrees();
     let mut row = TestRow {
         grid_rotation,
         kind: kind.into(),

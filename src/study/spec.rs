@@ -402,8 +402,35 @@ pub enum Reference {
     /// one for a pure `D/D0` sweep, one per resolution for a resolution sweep).
     #[default]
     DefectFree,
+    /// The mean strength of `n` defect-free tests of each distinct defect-free scene, its
+    /// lattice turned to `n` orientations, so that `σ_th` belongs to the material rather than to
+    /// one orientation of the lattice (one orientation's defect-free strength is within about
+    /// 1.3% of the mean in 2D, 5.5% in 3D at the resolutions measured: docs/LATTICE.md). In 2D
+    /// the turns are the midpoints of `n` equal parts of half the lattice's period (`P/2`,
+    /// `P` = 60° triangular, 90° square), `θ_i = (i + ½)·P/(2n)`: the loading's two mirror axes
+    /// make half a period the whole range of distinct orientations, and the midpoint rule
+    /// averages a periodic function better than as many random angles. In 3D turn `i` is a
+    /// uniformly random rotation drawn from the seed `i` (turn 0 is `DefectFree`'s reference
+    /// where the base's orientation is `Random`). Each turn is a row of `references.csv`.
+    Turned(u32),
     /// A given value (Pa).
     Value(f64),
+}
+
+/// `σ_th` of a reference group: the mean strength of its tests, NaN where one of them is
+/// missing or failed (`sigma_t` gives a test's strength, `None` when it did not run).
+pub fn group_sigma_th(group: &[usize], sigma_t: impl Fn(usize) -> Option<f64>) -> f64 {
+    if group.is_empty() {
+        return f64::NAN;
+    }
+    let mut sum = 0.0;
+    for &r in group {
+        match sigma_t(r) {
+            Some(v) if v.is_finite() => sum += v,
+            _ => return f64::NAN,
+        }
+    }
+    sum / group.len() as f64
 }
 
 /// The damage thresholds `T` of the fragment-count analysis, each in `(0, 1)`.
@@ -500,8 +527,9 @@ pub struct PointOf<S> {
     pub size_index: usize,
     /// The scene of its samples (seed set per sample).
     pub scene: S,
-    /// Index of its reference test (`None` with [`Reference::Value`]).
-    pub reference: Option<usize>,
+    /// Indices of its reference tests: one with [`Reference::DefectFree`], the turns with
+    /// [`Reference::Turned`], none with [`Reference::Value`].
+    pub references: Vec<usize>,
     /// Its values on the axes with more than one value, e.g. `D/D0=0.2` (`base` without any).
     pub label: String,
     /// Its values on the axes after the first with more than one value: the points of one
@@ -573,6 +601,13 @@ pub trait StudyScene: Clone + PartialEq {
     fn name(&self) -> &str;
     /// Sets the seed of its random draws.
     fn set_seed(&mut self, seed: u64);
+    /// The seed of its random draws.
+    fn seed(&self) -> u64;
+    /// Turn `i` of `n` of a defect-free reference ([`Reference::Turned`]).
+    fn turned(self, i: u32, n: u32) -> Self;
+    /// The lattice's turn (degrees): a disk's `grid_rotation`, the angle of a sphere's rotation;
+    /// the `grid_rotation` column of its row.
+    fn turn_degrees(&self) -> f64;
     /// `D/D0` of its random defect population.
     fn d_over_d0(&self) -> Option<f64>;
     /// Turns a sample under [`Orientation::Random`] (the seed already set), keeping a loading
@@ -602,6 +637,25 @@ impl StudyScene for Scene {
     }
     fn set_seed(&mut self, seed: u64) {
         self.seed = seed;
+    }
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+    fn turn_degrees(&self) -> f64 {
+        match self.body {
+            Body::Disk { grid_rotation, .. } => grid_rotation,
+            Body::Rect { .. } => 0.0,
+        }
+    }
+    fn turned(mut self, i: u32, n: u32) -> Self {
+        let period = match self.body.lattice() {
+            LatticeKind::Square => 90.0,
+            LatticeKind::Triangular => 60.0,
+        };
+        if let Body::Disk { grid_rotation, .. } = &mut self.body {
+            *grid_rotation = (f64::from(i) + 0.5) * period / (2.0 * f64::from(n));
+        }
+        self
     }
     fn d_over_d0(&self) -> Option<f64> {
         match self.defects {
@@ -780,6 +834,13 @@ impl Study {
                 "Random turns a disk's grid: needs a base scene with a `Disk` body",
             ));
         }
+        if matches!(self.reference, Reference::Turned(_)) && !matches!(base.body, Body::Disk { .. })
+        {
+            return Err(invalid(
+                "reference",
+                "Turned turns a disk's grid: needs a base scene with a `Disk` body",
+            ));
+        }
         self.expand(base)
     }
 
@@ -825,6 +886,14 @@ impl Study {
                 format!("expected σ_th > 0 Pa, got {v}"),
             ));
         }
+        if let Reference::Turned(n) = self.reference
+            && !(1..=360).contains(&n)
+        {
+            return Err(invalid(
+                "reference",
+                format!("Turned(n) takes 1 to 360 turns, got {n}"),
+            ));
+        }
         let mut seen = Vec::new();
         for (k, axis) in self.sweep.iter().enumerate() {
             let field = format!("sweep[{k}]");
@@ -852,6 +921,7 @@ impl Study {
         let count: usize = self.sweep.iter().map(Axis::len).product();
         let mut points = Vec::with_capacity(count);
         let mut references: Vec<S> = Vec::new();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
         for index in 0..count {
             // Mixed-radix digits, first axis slowest.
             let mut rest = index;
@@ -886,18 +956,22 @@ impl Study {
             scene
                 .check()
                 .map_err(|e| invalid(format!("sweep (point {index})"), e))?;
-            let reference = match self.reference {
-                Reference::Value(_) => None,
-                Reference::DefectFree => {
-                    let r = scene.defect_free();
-                    let at = match references.iter().position(|s| *s == r) {
-                        Some(at) => at,
-                        None => {
-                            references.push(r);
-                            references.len() - 1
-                        }
-                    };
-                    Some(at)
+            let group: Vec<S> = match self.reference {
+                Reference::Value(_) => Vec::new(),
+                Reference::DefectFree => vec![scene.defect_free()],
+                Reference::Turned(n) => (0..n).map(|i| scene.defect_free().turned(i, n)).collect(),
+            };
+            // Points whose reference tests are the same scenes share them.
+            let point_refs: Vec<usize> = match groups.iter().find(|g| {
+                g.len() == group.len() && g.iter().zip(&group).all(|(&r, s)| references[r] == *s)
+            }) {
+                Some(g) => g.clone(),
+                None => {
+                    let g: Vec<usize> =
+                        (references.len()..references.len() + group.len()).collect();
+                    references.extend(group);
+                    groups.push(g.clone());
+                    g
                 }
             };
             let varying = |k: &usize| self.sweep[*k].len() > 1;
@@ -917,7 +991,7 @@ impl Study {
                 values,
                 size_index,
                 scene,
-                reference,
+                references: point_refs,
             });
         }
         for (r, s) in references.iter_mut().enumerate() {
@@ -959,9 +1033,9 @@ impl<S: StudyScene> PlanOf<S> {
             .collect();
         let mut refs: Vec<usize> = samples
             .iter()
-            .filter_map(|t| match t {
-                TestKey::Sample { point, .. } => self.points[*point].reference,
-                TestKey::Reference(_) => None,
+            .flat_map(|t| match t {
+                TestKey::Sample { point, .. } => self.points[*point].references.clone(),
+                TestKey::Reference(_) => Vec::new(),
             })
             .collect();
         refs.sort_unstable();
@@ -989,10 +1063,11 @@ impl<S: StudyScene> PlanOf<S> {
         }
     }
 
-    /// The seed of a test (0 for references, which draw nothing).
+    /// The seed of a test (a reference's own: 0, which draws nothing, except a 3D turn's,
+    /// which draws its rotation).
     pub fn seed(&self, key: TestKey) -> u64 {
         match key {
-            TestKey::Reference(_) => 0,
+            TestKey::Reference(r) => self.references[r].seed(),
             TestKey::Sample { point, sample } => sample_seed(
                 self.study.seed,
                 self.points[point].size_index as u64,
