@@ -97,7 +97,7 @@ fn main() {
         }
         broken += integrator.step_with(&mut body, |nodes| {
             for (k, (p, s)) in plates.iter().zip(slip.iter_mut()).enumerate() {
-                let r = plate_contact(nodes, s, integrator.dt, &law, p);
+                let r = plate_contact(nodes, s, integrator.dt, &law, None, p);
                 // The top plate, the first, is the one recorded.
                 if k == 0 {
                     force = r.normal;

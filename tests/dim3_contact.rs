@@ -98,7 +98,7 @@ impl Run {
                 integrator,
             } = self;
             integrator.step_with(body, |nodes| {
-                reaction = plate_contact(nodes, slip, integrator.dt, law, plate);
+                reaction = plate_contact(nodes, slip, integrator.dt, law, None, plate);
                 for f in &mut nodes.force {
                     *f += load;
                 }
@@ -188,5 +188,38 @@ fn above_mu_n_it_slides_at_the_coulomb_acceleration() {
     assert!(
         (measured / coulomb - 1.0).abs() < 0.02,
         "{measured} against {coulomb}"
+    );
+}
+
+/// With `surface: Sphere` the plates meet the sphere of radius `D/2 + dx/2` however the lattice
+/// is turned, so the elastic sphere closed by 1% of its diameter carries a force on its axes
+/// much nearer that of a turned one than with `surface: Lattice`, whose poles are a facet or a
+/// few nodes (verification case 16).
+#[test]
+fn plates_that_meet_the_sphere_see_the_same_sphere_whatever_its_turn() {
+    use perigrain::dim3::Surface3;
+    use perigrain::dim3::scene::Orientation3;
+    use perigrain::dim3::verify::elastic_sphere;
+    use perigrain::validation::dim3::sphere_at;
+    let force = |surface: Surface3, o: Orientation3| {
+        let mut s = sphere_at(16, o);
+        s.contact.surface = Some(surface);
+        let e = elastic_sphere(&s, 0.01 * s.diameter());
+        0.5 * (e.plate_forces[0] + e.plate_forces[1])
+    };
+    let turned = Orientation3::Euler(40.1, -23.7, 61.3);
+    let lattice = force(Surface3::Lattice, Orientation3::Axes) / force(Surface3::Lattice, turned);
+    let sphere = force(Surface3::Sphere, Orientation3::Axes) / force(Surface3::Sphere, turned);
+    // Measured at 16 nodes per diameter: 3.10 on the lattice's outline, 0.61 on the sphere (a
+    // few nodes touch at this closing, so the lattice still shows at the contact; over 16
+    // rotations at 32 nodes per diameter the defect-free strength spreads 3.8% instead of 12.5%,
+    // docs/convergence/reference-turns-3d).
+    assert!(
+        !(0.5..2.0).contains(&lattice),
+        "the lattice's outline: {lattice}"
+    );
+    assert!(
+        sphere.ln().abs() < 0.5 * lattice.ln().abs(),
+        "the sphere: {sphere} (the lattice's outline: {lattice})"
     );
 }

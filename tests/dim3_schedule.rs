@@ -91,7 +91,7 @@ fn by_hand(threads: usize) -> (Body, [PlateReaction3; 2], u64) {
             body.update_forces();
             broken += break_bonds(&body.nodes, &mut body.bonds, body.critical_stretch);
             for ((p, s), r) in plates.iter().zip(&mut springs).zip(&mut reactions) {
-                *r = plate_contact(&mut body.nodes, s, integrator.dt, &law, p);
+                *r = plate_contact(&mut body.nodes, s, integrator.dt, &law, None, p);
             }
             integrator.kick(&mut body.nodes);
         }

@@ -80,9 +80,24 @@ pub struct ContactSlip {
 }
 
 /// Per-node contact distances (m), where they differ from [`ContactLaw::radius`]: the nodes of a
-/// disk's edge layer reach out to its circle ([`crate::scene::ContactSurface::Circle`]).
+/// disk's edge layer reach out to its circle ([`crate::scene::ContactSurface::Circle`]), those of
+/// a sphere's to its sphere ([`crate::dim3::Surface3::Sphere`]).
 #[derive(Component, Debug, Clone, Default)]
 pub struct ContactRadii(pub Vec<Real>);
+
+impl ContactRadii {
+    /// The contact distance of a node at distance `rho` from the centre of a round body of
+    /// radius `r` on a lattice of spacing `dx`: a node within one spacing of the edge reaches
+    /// out to radius `r + dx/2`, the others `dx/2`, so a plate meets the same round outline
+    /// however the lattice is turned.
+    pub fn to_outline(rho: Real, r: Real, dx: Real) -> Real {
+        if rho > r - dx {
+            r + 0.5 * dx - rho
+        } else {
+            0.5 * dx
+        }
+    }
+}
 
 /// The particle's geometry, for outputs that need its size.
 #[derive(Component, Debug, Clone, Copy)]

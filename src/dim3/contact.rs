@@ -98,7 +98,8 @@ pub fn tangential_force(
 }
 
 /// Adds `plate`'s contact forces to the nodes that touch it and returns its reaction. A node is
-/// a ball of radius `law.radius`; its overlap with the plate is `δ = radius − (x − p)·n`. Where
+/// a ball of radius `radii[i]` (`law.radius` without `radii`); its overlap with the plate is
+/// `δ = radius − (x − p)·n`. Where
 /// `δ > 0` it gets `k_c·δ` along `n` and the friction of [`tangential_force`] (its velocity
 /// relative to the plate, projected on the plate's plane, and its spring `slip[i]` advanced over
 /// `dt`); where `δ ≤ 0` its spring is reset to zero. `slip` holds one spring per node.
@@ -107,9 +108,13 @@ pub fn plate_contact(
     slip: &mut [DVec3],
     dt: f64,
     law: &ContactLaw,
+    radii: Option<&[f64]>,
     plate: &Plate3,
 ) -> PlateReaction3 {
     assert_eq!(slip.len(), nodes.len());
+    if let Some(r) = radii {
+        assert_eq!(r.len(), nodes.len());
+    }
     let Nodes {
         reference,
         displacement,
@@ -128,7 +133,8 @@ pub fn plate_contact(
             for (k, (f, xi)) in force.iter_mut().zip(slip.iter_mut()).enumerate() {
                 let i = first + k;
                 let x = reference[i] + displacement[i];
-                let overlap = law.radius - (x - plate.point).dot(n);
+                let radius = radii.map_or(law.radius, |r| r[i]);
+                let overlap = radius - (x - plate.point).dot(n);
                 if overlap <= 0.0 {
                     *xi = DVec3::ZERO;
                     continue;
@@ -266,7 +272,7 @@ mod tests {
         // Overlaps 5e-4 − z: 3e-4, 1e-4, none, none (the last holds a spring, to be reset).
         let mut nodes = row(&[2e-4, 4e-4, 5e-4, 9e-4], DVec3::new(0.0, 0.02, 0.0));
         let mut slip = vec![DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::X * 1e-6];
-        let r = plate_contact(&mut nodes, &mut slip, 1e-7, &l, &plate);
+        let r = plate_contact(&mut nodes, &mut slip, 1e-7, &l, None, &plate);
         assert_eq!(r.contacts, 2);
         assert_eq!(slip[3], DVec3::ZERO);
         assert_eq!(nodes.force[2], DVec3::ZERO);
@@ -303,7 +309,7 @@ mod tests {
                 .unwrap();
             let r = pool.install(|| {
                 (0..5)
-                    .map(|_| plate_contact(&mut nodes, &mut slip, 1e-7, &law(0.5), &plate))
+                    .map(|_| plate_contact(&mut nodes, &mut slip, 1e-7, &law(0.5), None, &plate))
                     .last()
                     .unwrap()
             });

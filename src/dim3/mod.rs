@@ -47,7 +47,7 @@ pub use fragments::{Fragment3, Fragments3, flood_fill3};
 pub use lattice::{CubicLattice, VolumeWeights, cubic_family};
 pub use material::{Material, POISSON_RATIO};
 pub use penny::{Penny, sample_pennies, segment_crosses_penny};
-pub use scene::Scene3D;
+pub use scene::{Scene3D, Surface3};
 pub use schedule::{BrokenBonds3, Contact3, Dim3Plugin, PlateSprings3};
 pub use sections::{
     DamagePanel, DamageSections, SECTION_ACROSS, SectionView, damage_sections, sections_figure,

@@ -17,8 +17,10 @@ use super::penny::{Penny, sample_pennies};
 use crate::discretize::{LengthLaw, Normal};
 use crate::scene::{ForcePrecision, SceneError, bad, positive};
 
-/// The 3D scene format's version.
-pub const SCENE3D_VERSION: u32 = 1;
+/// The 3D scene format's version: 2 since 2026-12-25 (the plates meet the sphere's surface by
+/// default, [`Surface3::Sphere`]); version 1 is still read, with [`Surface3::Lattice`] its
+/// default.
+pub const SCENE3D_VERSION: u32 = 2;
 
 /// The horizon of a sphere that gives none, in spacings: the reference study's 3.015, at which
 /// the body-centred cubic family has 58 members (docs/DIM3.md).
@@ -201,6 +203,10 @@ pub struct Contact3Spec {
     /// spring (default 0.8).
     #[serde(default = "viscosity")]
     pub viscosity: f64,
+    /// Where the plates meet the body (default [`Surface3::Sphere`] in a version-2 scene,
+    /// [`Surface3::Lattice`] in a version-1 one: [`Scene3D::contact_surface`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<Surface3>,
 }
 
 impl Default for Contact3Spec {
@@ -209,8 +215,22 @@ impl Default for Contact3Spec {
             stiffness: 1.0,
             friction: 0.5,
             viscosity: 0.8,
+            surface: None,
         }
     }
+}
+
+/// Where the plates (or the wall) meet a 3D body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Surface3 {
+    /// Every node within one spacing of the sphere's surface reaches out to the sphere of radius
+    /// `D/2 + dx/2` (its contact radius `D/2 + dx/2 − r` at distance `r` from the centre), the
+    /// others `dx/2`: the plates meet the same round outline however the lattice is turned, as
+    /// a disk's do in 2D (`surface: Circle`).
+    Sphere,
+    /// Every node a ball of radius `dx/2`: the plates meet the lattice's own outline, whose poles
+    /// are facets or single nodes depending on the lattice's turn.
+    Lattice,
 }
 
 fn one() -> f64 {
@@ -363,11 +383,11 @@ impl Scene3D {
     /// # Errors
     /// [`SceneError::Invalid`] naming the field.
     pub fn validate(&self) -> Result<(), SceneError> {
-        if self.version != SCENE3D_VERSION {
+        if !(1..=SCENE3D_VERSION).contains(&self.version) {
             return Err(bad(
                 "version",
                 format!(
-                    "expected {SCENE3D_VERSION} (the 3D format's only version), got {}",
+                    "expected 1 to {SCENE3D_VERSION} (version 1: the plates meet the lattice's outline by default), got {}",
                     self.version
                 ),
             ));
@@ -568,6 +588,15 @@ impl Scene3D {
         let halves = nodes * family;
         let bytes = nodes * BYTES_PER_NODE_3D as f64 + halves * BYTES_PER_BOND_HALF_3D as f64;
         (nodes, halves, bytes)
+    }
+
+    /// Where the plates meet the body: `contact.surface`, or its version's default.
+    pub fn contact_surface(&self) -> Surface3 {
+        self.contact.surface.unwrap_or(if self.version >= 2 {
+            Surface3::Sphere
+        } else {
+            Surface3::Lattice
+        })
     }
 
     /// The lattice's orientation in the plates' frame.

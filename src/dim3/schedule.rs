@@ -13,7 +13,7 @@ use glam::DVec3;
 use super::body::Body;
 use super::contact::{Plate3, PlateReaction3, plate_contact};
 use super::step::{Integrator, break_bonds};
-use crate::components::ContactLaw;
+use crate::components::{ContactLaw, ContactRadii};
 use crate::schedule::{SimBuilder, SimPlugin, StepSystems};
 
 /// The contact law between the 3D bodies and the plates.
@@ -63,14 +63,22 @@ pub fn break_bonds_3d(mut bodies: Query<&mut Body>, mut broken: ResMut<BrokenBon
 pub fn plate_contact_3d(
     integrator: Res<Integrator>,
     law: Res<Contact3>,
-    mut bodies: Query<&mut Body>,
+    mut bodies: Query<(&mut Body, Option<&ContactRadii>)>,
     mut plates: Query<(&Plate3, &mut PlateSprings3, &mut PlateReaction3)>,
 ) {
-    for mut body in &mut bodies {
+    for (mut body, radii) in &mut bodies {
+        let radii = radii.map(|r| r.0.as_slice());
         for (plate, mut springs, mut reaction) in &mut plates {
             let springs = &mut springs.0;
             springs.resize(body.nodes.len(), DVec3::ZERO);
-            *reaction = plate_contact(&mut body.nodes, springs, integrator.dt, &law.0, plate);
+            *reaction = plate_contact(
+                &mut body.nodes,
+                springs,
+                integrator.dt,
+                &law.0,
+                radii,
+                plate,
+            );
         }
     }
 }

@@ -8,11 +8,11 @@ use glam::DVec3;
 
 use super::body::Body;
 use super::contact::{Plate3, PlateReaction3};
-use super::scene::{Loading3, Scene3D, penny_meets_ball};
+use super::scene::{Loading3, Scene3D, Surface3, penny_meets_ball};
 use super::schedule::{BrokenBonds3, Contact3, Dim3Plugin, PlateSprings3};
 use super::step::Integrator;
 use super::time_step::lattice_time_step;
-use crate::components::{ContactLaw, Precision};
+use crate::components::{ContactLaw, ContactRadii, Precision};
 use crate::scene::ForcePrecision;
 use crate::schedule::{SimBuilder, SimPlugin, StepSystems};
 
@@ -283,13 +283,39 @@ impl Sim3 {
             dt: scene.time_step.safety * lattice_time_step(&body),
             damping: 2.0 * scene.damping.ratio * omega0,
         };
-        let (top, bottom) = body
-            .nodes
-            .reference
-            .iter()
-            .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), x| {
-                (t.max(x.z), b.min(x.z))
-            });
+        let radii = match scene.contact_surface() {
+            Surface3::Sphere => Some(sphere_contact_radii(
+                &body.nodes.reference,
+                0.5 * scene.diameter(),
+                dx,
+            )),
+            Surface3::Lattice => None,
+        };
+        // The plates start where the outline the contact sees is highest and lowest, and
+        // `start_height` is their distance (the lattice outline's in the arithmetic it always had).
+        let (top, bottom, height) = match &radii {
+            Some(r) => {
+                let (t, b) = body
+                    .nodes
+                    .reference
+                    .iter()
+                    .zip(r)
+                    .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), (x, r)| {
+                        (t.max(x.z + r), b.min(x.z - r))
+                    });
+                (t, b, t - b)
+            }
+            None => {
+                let (t, b) = body
+                    .nodes
+                    .reference
+                    .iter()
+                    .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), x| {
+                        (t.max(x.z), b.min(x.z))
+                    });
+                (t + law.radius, b - law.radius, t - b + 2.0 * law.radius)
+            }
+        };
         let mut world = World::new();
         let mut step = crate::sim::step_schedule();
         for plugin in [&Dim3Plugin as &dyn SimPlugin, &Plates3Plugin] {
@@ -303,7 +329,7 @@ impl Sim3 {
                 let half = 0.5 * plate_speed;
                 world.spawn((
                     Plate3 {
-                        point: DVec3::new(0.0, 0.0, top + law.radius),
+                        point: DVec3::new(0.0, 0.0, top),
                         normal: -DVec3::Z,
                         velocity: -DVec3::Z * half,
                     },
@@ -313,14 +339,14 @@ impl Sim3 {
                 ));
                 world.spawn((
                     Plate3 {
-                        point: DVec3::new(0.0, 0.0, bottom - law.radius),
+                        point: DVec3::new(0.0, 0.0, bottom),
                         normal: DVec3::Z,
                         velocity: DVec3::Z * half,
                     },
                     PlateSprings3::default(),
                     PlateReaction3::default(),
                 ));
-                (false, top - bottom + 2.0 * law.radius)
+                (false, height)
             }
             Loading3::Impact { speed } => {
                 for v in &mut body.nodes.velocity {
@@ -328,7 +354,7 @@ impl Sim3 {
                 }
                 world.spawn((
                     Plate3 {
-                        point: DVec3::new(0.0, 0.0, bottom - law.radius),
+                        point: DVec3::new(0.0, 0.0, bottom),
                         normal: DVec3::Z,
                         velocity: DVec3::ZERO,
                     },
@@ -357,7 +383,10 @@ impl Sim3 {
             dt: integrator.dt,
             build_seconds: 0.0,
         };
-        world.spawn(body);
+        match radii {
+            Some(r) => world.spawn((body, ContactRadii(r))),
+            None => world.spawn(body),
+        };
         world.insert_resource(integrator);
         world.insert_resource(Contact3(law));
         world.insert_resource(Test3 {
@@ -444,4 +473,16 @@ impl Sim3 {
         }
         h.finish()
     }
+}
+
+/// The contact radii of [`Surface3::Sphere`]: a node within one spacing of the surface of the
+/// sphere of radius `r` reaches out to radius `r + dx/2`, the others `dx/2`. A plate touching
+/// that sphere meets the node nearest its pole within `s²/(2r)` of the sphere, `s` the node's
+/// distance from the pole's axis (under a hundredth of a spacing at 32 nodes per diameter), so
+/// the contact starts and spreads as on a round body whatever the lattice's turn.
+pub fn sphere_contact_radii(reference: &[DVec3], r: f64, dx: f64) -> Vec<f64> {
+    reference
+        .iter()
+        .map(|x| ContactRadii::to_outline(x.length(), r, dx))
+        .collect()
 }

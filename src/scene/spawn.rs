@@ -201,14 +201,7 @@ fn contact_radii(scene: &Scene, ref_pos: &[Vector], dx: f64) -> Option<ContactRa
     Some(ContactRadii(
         ref_pos
             .iter()
-            .map(|x| {
-                let rho = x.length();
-                if rho > r - dx {
-                    r + 0.5 * dx - rho
-                } else {
-                    0.5 * dx
-                }
-            })
+            .map(|x| ContactRadii::to_outline(x.length(), r, dx))
             .collect(),
     ))
 }

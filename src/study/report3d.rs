@@ -401,8 +401,17 @@ fn report_md3(m: &Merged3, fits: &Fits3, made: &[(String, String)]) -> String {
     let _ = writeln!(
         s,
         "Tests: {} of {} sample tests done, {} failed. Strength σ_t = 2.8·F/(π·D²) at the peak \
-         force F; σ_th is that of the defect-free sphere.\n",
-        fits.tests_done, fits.tests_expected, fits.tests_failed
+         force F; σ_th is that of the defect-free sphere{}.\n",
+        fits.tests_done,
+        fits.tests_expected,
+        fits.tests_failed,
+        match m.plan.study.reference {
+            Reference::Turned(n) => format!(
+                ", the mean of {n} rotations of its lattice drawn from the seeds 0 to {} (`reference: Turned({n})`)",
+                n - 1
+            ),
+            _ => String::new(),
+        }
     );
     for r in &fits.references {
         let _ = writeln!(

@@ -825,13 +825,14 @@ pub fn elastic_sphere_3d(mode: Mode) -> CaseReport {
                 1.0,
                 Tolerance::Relative(0.15),
             ));
-            // Against what this engine gives at 24–40 nodes per diameter (0.85–0.90,
-            // docs/DIM3.md): a change of the engine's elastic response by more than 0.05 of
-            // the measure.
+            // Against what this engine gives at 24–40 nodes per diameter (0.92–0.95 with the
+            // plates on the sphere's outline, scene version 2; 0.85–0.90 on the lattice's,
+            // version 1: docs/DIM3.md): a change of the engine's elastic response by more than
+            // 0.05 of the measure.
             r.check(Check::new(
-                format!("{tag}: centre {name} vs the engine's 0.85–0.90"),
+                format!("{tag}: centre {name} vs the engine's 0.92–0.95"),
                 v,
-                0.875,
+                0.935,
                 Tolerance::Absolute(0.05),
             ));
         }
@@ -856,7 +857,7 @@ pub fn elastic_sphere_3d(mode: Mode) -> CaseReport {
         points.push((f64::from(across), 0.5 * (xx + yy)));
     }
     r.note(
-        "The strength measure σ = 2.8F/(πD²) = 0.891F/D² is Hiramatsu and Oka's rounding of the centre's tensile stress under two opposite point loads over ν = 0.2–0.3; it is an idealization (point loads, continuum), so 1 is the expected value only to its own precision. This engine's sphere gives 0.85–0.90 of it at 24–40 nodes per diameter (docs/DIM3.md), whatever the travel: hence two bands, ±15% about the measure (what it claims) and ±0.05 about the engine's 0.875 (what would notice a change of the elastic response). The sphere is the shipped one, defect-free and unbreakable, the lattice turned at random, held until the plates agree (src/dim3/verify.rs).",
+        "The strength measure σ = 2.8F/(πD²) = 0.891F/D² is Hiramatsu and Oka's rounding of the centre's tensile stress under two opposite point loads over ν = 0.2–0.3; it is an idealization (point loads, continuum), so 1 is the expected value only to its own precision. This engine's sphere gives 0.92–0.95 of it at 24–40 nodes per diameter with the plates on the sphere's outline (0.85–0.90 on the lattice's, scene version 1; docs/DIM3.md), whatever the travel: hence two bands, ±15% about the measure (what it claims) and ±0.05 about the engine's 0.935 (what would notice a change of the elastic response). The sphere is the shipped one, defect-free and unbreakable, the lattice turned at random, held until the plates agree (src/dim3/verify.rs).",
     );
     r.plot = Some(
         Chart::new(
@@ -968,46 +969,68 @@ pub fn quasi_static_3d(_mode: Mode) -> CaseReport {
         "3D: peak force of the defect-free sphere, plate speed halved and damping added",
         &[SPHERE_FILE],
     );
-    // One size in both modes: at 16 nodes per diameter the halved speed moves the peak by −4.0%
-    // (1 140 steps to it), at 24 by −2.7% (2 510 steps), so a quicker size would judge the
-    // resolution, not the rate (docs/VERIFICATION.md § The 3D cases).
+    // One size in both modes: at 16 nodes per diameter the halved speed moved the peak by −4.0%
+    // (1 140 steps to it), at 24 by −2.7% (2 510 steps; both with the lattice's outline as the
+    // contact), so a quicker size would judge the resolution, not the rate (docs/VERIFICATION.md
+    // § The 3D cases).
     let across = 24;
-    // A fixed turn that is neither a facet nor a single node at the poles (3 nodes touching at
-    // 24 nodes per diameter, case 16).
-    let mut base = sphere_at(across, Orientation3::Euler(12.0, 71.0, -33.0));
-    base.defects = Defects3::None;
-    let Loading3::Plates { plate_speed } = base.loading else {
-        unreachable!("the shipped sphere is crushed between plates")
-    };
-    let mut slow = base.clone();
-    slow.loading = Loading3::Plates {
-        plate_speed: 0.5 * plate_speed,
-    };
-    let mut damped = base.clone();
-    damped.damping.ratio = 0.05;
-    let (f0, n0, e0) = crush(&base);
+    // The turns of case 16. One turn's ratios scatter by about 2% from turn to turn (the sphere
+    // at 0.05 damping: +0.7%, +3.1%, +2.1%, −1.3%), so the check is on their mean: what a study
+    // of randomly turned spheres sees.
+    let turns = [
+        Orientation3::Axes,
+        Orientation3::Euler(40.1, -23.7, 61.3),
+        Orientation3::Euler(12.0, 71.0, -33.0),
+        Orientation3::Euler(45.0, 35.264, 0.0),
+    ];
+    let mut ratios = [Vec::new(), Vec::new()];
+    let mut plate_speed = 0.0;
+    for turn in turns {
+        let mut base = sphere_at(across, turn);
+        base.defects = Defects3::None;
+        let Loading3::Plates { plate_speed: v } = base.loading else {
+            unreachable!("the shipped sphere is crushed between plates")
+        };
+        plate_speed = v;
+        let mut slow = base.clone();
+        slow.loading = Loading3::Plates {
+            plate_speed: 0.5 * plate_speed,
+        };
+        let mut damped = base.clone();
+        damped.damping.ratio = 0.05;
+        let (f0, n0, e0) = crush(&base);
+        let mut line =
+            format!("{turn:?}: undamped at {plate_speed} m/s {f0:.2} N after {n0} steps ({e0:?})");
+        for (k, scene) in [&slow, &damped].into_iter().enumerate() {
+            let (f, n, end) = crush(scene);
+            ratios[k].push(f / f0);
+            line += &format!(
+                "; {} {f:.2} N after {n} steps ({end:?})",
+                ["speed halved", "damping 0.05"][k]
+            );
+        }
+        r.note(line);
+    }
     r.note(format!(
-        "{across} nodes per diameter, plates at {plate_speed} m/s, undamped: peak {f0:.2} N after {n0} steps ({e0:?})"
+        "{across} nodes per diameter, defect-free, the four turns of case 16 (src/dim3/verify.rs)."
     ));
-    let mut points = vec![(plate_speed, 1.0)];
-    for (tag, scene) in [
-        ("plate speed halved", &slow),
-        ("damping ratio 0.05", &damped),
-    ] {
-        let (f, n, end) = crush(scene);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    for (k, tag) in ["plate speed halved", "damping ratio 0.05"]
+        .into_iter()
+        .enumerate()
+    {
         // The 2D case's 3%: the loading takes thousands of steps against a wave transit of
         // tens, so what is left is the contact's and the failure's own rate dependence.
         r.check(Check::new(
-            format!("{tag}: peak / undamped peak at {plate_speed} m/s"),
-            f / f0,
+            format!("{tag}: peak / undamped peak at {plate_speed} m/s, mean of 4 turns"),
+            mean(&ratios[k]),
             1.0,
             Tolerance::Relative(0.03),
         ));
-        r.note(format!("{tag}: peak {f:.2} N after {n} steps ({end:?})"));
-        if tag.starts_with("plate") {
-            points.push((0.5 * plate_speed, f / f0));
-        }
     }
+    let points: Vec<(f64, f64)> = std::iter::once((plate_speed, 1.0))
+        .chain(ratios[0].iter().map(|&q| (0.5 * plate_speed, q)))
+        .collect();
     r.plot = Some(
         Chart::new(
             "Case 17: peak force of the defect-free sphere against the plate speed",
