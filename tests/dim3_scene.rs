@@ -212,6 +212,8 @@ fn perigrain_run_writes_the_3d_outputs_and_refuses_bad_input_with_exit_2() {
         printed.contains("3D") && printed.contains(&format!("nodes            {nodes} ")),
         "{printed}"
     );
+    // The shipped sphere is a version-2 scene: its plates meet the sphere, and `check` says so.
+    assert!(printed.contains("(surface: Sphere)"), "{printed}");
 
     let bad = dir.join("bad.ron");
     std::fs::write(&bad, text.replace("diameter: 0.01", "diameter: -0.01")).unwrap();

@@ -165,6 +165,18 @@ pub fn check(path: &Path) -> anyhow::Result<i32> {
             0.01 * diameter / plate_speed / b.dt
         );
     }
+    println!(
+        "contact          {}",
+        match scene.contact_surface() {
+            crate::dim3::Surface3::Sphere => format!(
+                "the plates meet the sphere of radius D/2 + dx/2 = {:.6e} m (surface: Sphere)",
+                0.5 * diameter + 0.5 * b.spacing
+            ),
+            crate::dim3::Surface3::Lattice =>
+                "each node a ball of radius dx/2: the plates meet the lattice's facets (surface: Lattice)"
+                    .to_string(),
+        }
+    );
     println!("built in         {:.2} s", b.build_seconds);
     Ok(0)
 }
