@@ -27,6 +27,16 @@ pub struct MergedOf<S> {
     pub torn: usize,
 }
 
+impl<S> MergedOf<S> {
+    /// The strength of reference test `r`, if it ran and succeeded.
+    pub fn reference_sigma_t(&self, r: usize) -> Option<f64> {
+        self.references
+            .iter()
+            .find(|row| row.point == r && row.ok())
+            .map(|row| row.sigma_t)
+    }
+}
+
 /// Reads and merges study folders: they must hold the same study; a test present in several
 /// must have the same row there (timing aside).
 ///

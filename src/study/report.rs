@@ -21,7 +21,7 @@ use super::damage::DamageField;
 use super::figures::{self, WeibullPanel};
 pub use super::merge::{Merged, MergedOf, merge};
 use super::runner::{DAMAGE_DIR, SHARD_FILE, STUDY_RON, damage_path, study_text};
-use super::spec::{Analysis, Point, Reference, TestKey, group_sigma_th, sample_seed};
+use super::spec::{Analysis, Point, Reference, TestKey, sample_seed};
 use super::stats::{self, Interval, LinearFit, Weibull};
 use super::table::{self, REFERENCES_CSV, TESTS_CSV, TestRow, write_atomic};
 use crate::analysis::flood_fill;
@@ -366,15 +366,7 @@ pub fn fits(m: &Merged) -> (Fits, BTreeMap<usize, Vec<f64>>) {
             }
         })
         .collect();
-    let sigma_th_of = |p: &Point| match study.reference {
-        Reference::Value(v) => v,
-        _ => group_sigma_th(&p.references, |r| {
-            m.references
-                .iter()
-                .find(|row| row.point == r && row.ok())
-                .map(|row| row.sigma_t)
-        }),
-    };
+    let sigma_th_of = |p: &Point| plan.sigma_th(p, |r| m.reference_sigma_t(r));
     let mut pooled: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     let mut comminution_inputs: Vec<SizeInput> = Vec::new();
     let mut crack_tests: Vec<CrackTest> = Vec::new();

@@ -20,7 +20,7 @@ use super::report::{
     FIGURES_DIR, PowerLaw, SizePoint, WeibullFit, fmt_ci, point_ratios, size_effect, weibull_fits,
     weibull_panel, write_merged,
 };
-use super::spec::{Reference, Study, group_sigma_th, sample_seed};
+use super::spec::{Reference, Study, sample_seed};
 use super::stats;
 use super::table::{TestRow, write_atomic};
 use crate::dim3::scene::{Body3, Defects3, Loading3, Scene3D};
@@ -141,20 +141,12 @@ pub fn fits3(m: &Merged3) -> Fits3 {
             lattice_rotation_deg: r.grid_rotation,
         })
         .collect();
-    let sigma_th_of = |group: &[usize]| match study.reference {
-        Reference::Value(v) => v,
-        _ => group_sigma_th(group, |r| {
-            m.references
-                .iter()
-                .find(|row| row.point == r && row.ok())
-                .map(|row| row.sigma_t)
-        }),
-    };
+
     let points: Vec<Point3Fit> = plan
         .points
         .iter()
         .map(|p| {
-            let th = sigma_th_of(&p.references);
+            let th = plan.sigma_th(p, |r| m.reference_sigma_t(r));
             let all: Vec<&TestRow> = m.rows.iter().filter(|r| r.point == p.index).collect();
             let ok: Vec<&TestRow> = all.iter().copied().filter(|r| r.ok()).collect();
             let ratio: Vec<f64> = ok.iter().map(|r| r.sigma_t / th).collect();

@@ -17,7 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::StudyError;
 use super::damage::DamageField;
-use super::spec::{Plan, PlanOf, Reference, Study, StudyScene, TestKey, group_sigma_th};
+use super::spec::{Plan, PlanOf, Study, StudyScene, TestKey};
 use super::table::{self, Appender, REFERENCES_CSV, StudyLock, TESTS_CSV, TestRow};
 use crate::components::{Defect, Lattice};
 use crate::discretize::segments_cross;
@@ -227,7 +227,12 @@ pub fn run_study<S: StudyTest>(
         );
     }
     let done: HashSet<TestKey> = read.rows.iter().map(TestRow::key).collect();
-    let th = points_sigma_th(plan, &sigma_th);
+    // Each point's σ_th from the reference tests done (NaN where one did not run or failed).
+    let th: HashMap<usize, f64> = plan
+        .points
+        .iter()
+        .map(|p| (p.index, plan.sigma_th(p, |r| sigma_th.get(&r).copied())))
+        .collect();
     let restated = restate_sigma_th(&read.rows, &th);
     if !restated.is_empty() {
         // Rows done against other reference tests (the folder's `reference` was changed and its
@@ -289,24 +294,6 @@ pub fn run_study<S: StudyTest>(
     progress.finish();
     report.wall_seconds = start.elapsed().as_secs_f64();
     Ok(report)
-}
-
-/// `σ_th` of each point, from the strengths of the reference tests done (NaN for a point whose
-/// references did not all run or succeed).
-fn points_sigma_th<S: StudyScene>(
-    plan: &PlanOf<S>,
-    sigma_th: &HashMap<usize, f64>,
-) -> HashMap<usize, f64> {
-    plan.points
-        .iter()
-        .map(|p| {
-            let v = match plan.study.reference {
-                Reference::Value(v) => v,
-                _ => group_sigma_th(&p.references, |r| sigma_th.get(&r).copied()),
-            };
-            (p.index, v)
-        })
-        .collect()
 }
 
 /// The sample rows whose `sigma_th` is not their point's present one (to the bit; NaN equal to

@@ -404,8 +404,9 @@ pub enum Reference {
     DefectFree,
     /// The mean strength of `n` defect-free tests of each distinct defect-free scene, its
     /// lattice turned to `n` orientations, so that `σ_th` belongs to the material rather than to
-    /// one orientation of the lattice (one orientation's defect-free strength is within about
-    /// 1.3% of the mean in 2D, 5.5% in 3D at the resolutions measured: docs/LATTICE.md). In 2D
+    /// one orientation of the lattice (one orientation's defect-free strength lies 0.98% (sd)
+    /// from the mean of 16 on the default disk at 256 nodes per diameter, 3.8% on the 3D
+    /// study's sphere: docs/convergence/reference-turns-default-256, reference-turns-3d). In 2D
     /// the turns are the midpoints of `n` equal parts of half the lattice's period (`P/2`,
     /// `P` = 60° triangular, 90° square), `θ_i = (i + ½)·P/(2n)`: the loading's two mirror axes
     /// make half a period the whole range of distinct orientations, and the midpoint rule
@@ -415,22 +416,6 @@ pub enum Reference {
     Turned(u32),
     /// A given value (Pa).
     Value(f64),
-}
-
-/// `σ_th` of a reference group: the mean strength of its tests, NaN where one of them is
-/// missing or failed (`sigma_t` gives a test's strength, `None` when it did not run).
-pub fn group_sigma_th(group: &[usize], sigma_t: impl Fn(usize) -> Option<f64>) -> f64 {
-    if group.is_empty() {
-        return f64::NAN;
-    }
-    let mut sum = 0.0;
-    for &r in group {
-        match sigma_t(r) {
-            Some(v) if v.is_finite() => sum += v,
-            _ => return f64::NAN,
-        }
-    }
-    sum / group.len() as f64
 }
 
 /// The damage thresholds `T` of the fragment-count analysis, each in `(0, 1)`.
@@ -1006,6 +991,26 @@ impl Study {
 }
 
 impl<S: StudyScene> PlanOf<S> {
+    /// `σ_th` of point `p`: the given value with [`Reference::Value`], else the mean strength
+    /// of its reference tests, NaN where one of them is missing or failed (`sigma_t` gives a
+    /// reference test's strength, `None` when it did not run).
+    pub fn sigma_th(&self, p: &PointOf<S>, sigma_t: impl Fn(usize) -> Option<f64>) -> f64 {
+        if let Reference::Value(v) = self.study.reference {
+            return v;
+        }
+        if p.references.is_empty() {
+            return f64::NAN;
+        }
+        let mut sum = 0.0;
+        for &r in &p.references {
+            match sigma_t(r) {
+                Some(v) if v.is_finite() => sum += v,
+                _ => return f64::NAN,
+            }
+        }
+        sum / p.references.len() as f64
+    }
+
     /// Every test in canonical order: the references, then each point's samples in order.
     pub fn tests(&self) -> Vec<TestKey> {
         let mut keys: Vec<TestKey> = (0..self.references.len()).map(TestKey::Reference).collect();
