@@ -268,3 +268,49 @@ fn a_3d_study_in_two_shards_merges_to_the_unsharded_rows() {
         std::fs::read(whole.join("fits.json")).unwrap()
     );
 }
+
+#[test]
+fn an_extracted_3d_test_reruns_to_the_row_it_gave() {
+    let dir = tmp("extract");
+    run(&dir, 1, 1);
+    let row = rows(&dir, table::TESTS_CSV)
+        .into_iter()
+        .find(|r| r.point == 1 && r.sample == 1)
+        .unwrap();
+    let scene = dir.join("one.ron");
+    let perigrain = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_perigrain"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let args = ["--point", "1", "--sample", "1", "--out"];
+    let d = dir.to_str().unwrap();
+    let out = perigrain(&[&["extract", d][..], &args, &[scene.to_str().unwrap()]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("Scene3D("), "{text}");
+    // The sample's own seed, hence its own rotation and pennies.
+    assert!(text.contains(&format!("seed: {}", row.seed)), "{text}");
+    let run_dir = dir.join("one");
+    let out = perigrain(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["peak_force"].as_f64(), Some(row.peak_force));
+    assert_eq!(summary["steps"].as_u64(), Some(row.steps));
+}

@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use crate::study::{Plan, StudyError, TestKey, runner::read_folder_study};
+use crate::study::spec::{PlanOf, StudyScene};
+use crate::study::{StudyError, TestKey, runner::read_folder_study};
 
 /// Arguments of `perigrain extract`.
 #[derive(Debug, clap::Args)]
@@ -29,8 +30,8 @@ pub struct ExtractArgs {
 ///
 /// # Errors
 /// A message naming the study's range where the test is not in it.
-pub(super) fn test_key(
-    plan: &Plan,
+pub(super) fn test_key<S: StudyScene>(
+    plan: &PlanOf<S>,
     reference: Option<usize>,
     point: Option<usize>,
     sample: Option<u32>,
@@ -56,7 +57,7 @@ pub(super) fn test_key(
 }
 
 /// What a test is, in words: `point 2 (D/D0 = 4), sample 1` or `reference 0`.
-pub(super) fn describe(plan: &Plan, key: TestKey) -> String {
+pub(super) fn describe<S: StudyScene>(plan: &PlanOf<S>, key: TestKey) -> String {
     match key {
         TestKey::Reference(r) => format!("reference {r}"),
         TestKey::Sample { point, sample } => {
@@ -78,11 +79,26 @@ pub fn extract(args: &ExtractArgs) -> anyhow::Result<i32> {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
-    let plan = match study.plan() {
-        Ok(p) => p,
-        Err(e) => return fail(e),
-    };
-    let key = match test_key(&plan, args.reference, args.point, args.sample) {
+    if study.is_3d() {
+        match study.plan3() {
+            Ok(plan) => write_test(args, &plan),
+            Err(e) => fail(e),
+        }
+    } else {
+        match study.plan() {
+            Ok(plan) => write_test(args, &plan),
+            Err(e) => fail(e),
+        }
+    }
+}
+
+/// Writes the test of `plan` that `args` names as a scene file (a 2D `Scene` or a 3D
+/// `Scene3D`, which `perigrain run` tells apart).
+fn write_test<S: StudyScene + serde::Serialize>(
+    args: &ExtractArgs,
+    plan: &PlanOf<S>,
+) -> anyhow::Result<i32> {
+    let key = match test_key(plan, args.reference, args.point, args.sample) {
         Ok(k) => k,
         Err(message) => {
             eprintln!("error: {message}");
@@ -90,15 +106,16 @@ pub fn extract(args: &ExtractArgs) -> anyhow::Result<i32> {
         }
     };
     let scene = plan.scene(key);
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.dir.join("extract").join(format!("{}.ron", scene.name)));
-    let what = describe(&plan, key);
+    let out = args.out.clone().unwrap_or_else(|| {
+        args.dir
+            .join("extract")
+            .join(format!("{}.ron", scene.name()))
+    });
+    let what = describe(plan, key);
     let text = format!(
         "// {what} of the study in {}: seed {}. Rerun with `perigrain run {}`.\n{}\n",
         args.dir.display(),
-        scene.seed,
+        scene.seed(),
         out.display(),
         ron::ser::to_string_pretty(&scene, ron::ser::PrettyConfig::new().struct_names(true))
             .expect("a scene serializes")

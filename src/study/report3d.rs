@@ -405,13 +405,18 @@ fn report_md3(m: &Merged3, fits: &Fits3, made: &[(String, String)]) -> String {
             _ => String::new(),
         }
     );
+    let _ = writeln!(
+        s,
+        "| reference | lattice turned (°) | status | peak force (N) | σ_th (Pa) |\n|---|---|---|---|---|"
+    );
     for r in &fits.references {
         let _ = writeln!(
             s,
-            "Reference {}: {}, peak force {:.4e} N, σ_th = {:.4e} Pa (lattice turned by {:.1}°).\n",
-            r.reference, r.status, r.peak_force, r.sigma_th, r.lattice_rotation_deg
+            "| {} | {:.1} | {} | {:.4e} | {:.4e} |",
+            r.reference, r.lattice_rotation_deg, r.status, r.peak_force, r.sigma_th
         );
     }
+    s.push('\n');
     s.push_str(&super::report::turn_spread(
         fits.points.iter().map(|p| p.references.as_slice()),
         fits.references.iter().map(|f| (f.reference, f.sigma_th)),
