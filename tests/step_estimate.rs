@@ -44,7 +44,7 @@ fn assert_close(what: &str, estimate: f64, real: f64) {
 #[test]
 fn the_default_scene_is_estimated_within_30_percent() {
     let scene = common::shipped_scene("brazilian.ron");
-    // 4 546 against 5 204 (at the step of 0.7: 5 844 against 6 612; at 3.015 dx: 8 506 against 8 682); the constant-speed figure, travel over the final speed, said 47 535
+    // 5 075 against 5 204 (4 546 with the earlier post-peak of 5 transit times; at the step of 0.7: 5 844 against 6 612; at 3.015 dx: 8 506 against 8 682); the constant-speed figure, travel over the final speed, said 47 535
     // when the run took 10 043.
     assert_close("brazilian.ron", estimated(&scene), DEFAULT_SCENE_STEPS);
 }

@@ -217,9 +217,10 @@ pub const FIRST_BREAK: f64 = 0.4;
 /// Force from which a defective disk breaks bonds intensely, over its peak (0.76 in the
 /// default run: where the plates slow down to the final speed).
 pub const INTENSE_BREAK: f64 = 0.75;
-/// Transit times `D/c` from the peak to the end on the force drop (5.2 in the default run, 3.9
-/// in the defect-free one).
-pub const POST_PEAK_TRANSITS: f64 = 5.0;
+/// Transit times `D/c` from the peak to the end on the force drop: 9.9 on average over 14 tests
+/// of `docs/study-256` (two of each size, 7.5–12.5; docs/PERFORMANCE.md § Where the reference
+/// study's steps go), 13 in the default run.
+pub const POST_PEAK_TRANSITS: f64 = 10.0;
 
 /// Integration steps of the step estimate per transit time.
 const STEPS_PER_TRANSIT: f64 = 20.0;
@@ -243,10 +244,10 @@ impl BrazilianSpec {
     ///    time; the test ends [`POST_PEAK_TRANSITS`] transit times after the peak (the crack
     ///    crossing and the force dropping), or at `max_travel`, or at the step cap.
     ///
-    /// For `scenes/brazilian.ron` it gives 8 506 steps against 8 682 run (−2%), and 22 281
-    /// against 19 388 for `scenes/brazilian_intact.ron` (+15%); at 64 nodes per diameter 1 315
-    /// against 1 440 and 3 543 against 3 756; at 128, 3 351 against 3 973 (measured 2026-12-17;
-    /// `tests/step_estimate.rs`). The constant-speed figure `check` printed before, the travel
+    /// For `scenes/brazilian.ron` it gives 5 075 steps against 5 204 run (−2.5%), and 12 493
+    /// against 10 618 for `scenes/brazilian_intact.ron` (+18%); at 64 nodes per diameter 836
+    /// against 968 and 2 046 against 2 112; at 128, 2 051 against 2 278 and 5 035 against 5 057
+    /// (measured 2026-12-25; `tests/step_estimate.rs`). The constant-speed figure `check` printed before, the travel
     /// to `F_s` over the final speed, said 47 535 for the default scene. `None` for values out
     /// of range.
     pub fn estimate_duration(&self, f: &Figures) -> Option<DurationEstimate> {

@@ -167,7 +167,7 @@ mod tests {
         let w = of(&s);
         assert!(
             w.len() == 1
-                && w[0].starts_with("`output.movie: Some(10)` makes about 455 frames")
+                && w[0].starts_with("`output.movie: Some(10)` makes about 508 frames")
                 && w[0].contains("the estimated test length"),
             "{w:?}"
         );
