@@ -247,9 +247,9 @@ impl BrazilianSpec {
     /// For `scenes/brazilian.ron` it gives 5 075 steps against 5 204 run (−2.5%), and 12 493
     /// against 10 618 for `scenes/brazilian_intact.ron` (+18%); at 64 nodes per diameter 836
     /// against 968 and 2 046 against 2 112; at 128, 2 051 against 2 278 and 5 035 against 5 057
-    /// (measured 2026-12-25; `tests/step_estimate.rs`). The constant-speed figure `check` printed before, the travel
-    /// to `F_s` over the final speed, said 47 535 for the default scene. `None` for values out
-    /// of range.
+    /// (measured 2026-12-25; `tests/step_estimate.rs`). The constant-speed figure `check`
+    /// printed before, the travel to `F_s` over the final speed, said 47 535 for the default
+    /// scene. `None` for values out of range.
     pub fn estimate_duration(&self, f: &Figures) -> Option<DurationEstimate> {
         let BrazilianSpec {
             plate_speed,
