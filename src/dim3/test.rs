@@ -293,28 +293,19 @@ impl Sim3 {
         };
         // The plates start where the outline the contact sees is highest and lowest, and
         // `start_height` is their distance (the lattice outline's in the arithmetic it always had).
-        let (top, bottom, height) = match &radii {
-            Some(r) => {
-                let (t, b) = body
-                    .nodes
-                    .reference
-                    .iter()
-                    .zip(r)
-                    .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), (x, r)| {
-                        (t.max(x.z + r), b.min(x.z - r))
-                    });
-                (t, b, t - b)
-            }
-            None => {
-                let (t, b) = body
-                    .nodes
-                    .reference
-                    .iter()
-                    .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), x| {
-                        (t.max(x.z), b.min(x.z))
-                    });
-                (t + law.radius, b - law.radius, t - b + 2.0 * law.radius)
-            }
+        let reach = |i: usize| radii.as_ref().map_or(0.0, |r| r[i]);
+        let (t, b) = body
+            .nodes
+            .reference
+            .iter()
+            .enumerate()
+            .fold((f64::NEG_INFINITY, f64::INFINITY), |(t, b), (i, x)| {
+                (t.max(x.z + reach(i)), b.min(x.z - reach(i)))
+            });
+        let (top, bottom, height) = if radii.is_some() {
+            (t, b, t - b)
+        } else {
+            (t + law.radius, b - law.radius, t - b + 2.0 * law.radius)
         };
         let mut world = World::new();
         let mut step = crate::sim::step_schedule();
